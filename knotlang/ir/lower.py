@@ -22,7 +22,7 @@ from . import schema as S
 from .geometry import LIFT_HEIGHT, kpo_cubic
 from .kdata import kdata, point_at
 from .layout import Layout
-from .realize import TOTAL, PlanNotRealizable, Realized, new_sign, realize_plan
+from .realize import TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
 from .rope_model import SPACING, straight
 
 NOT_REALIZABLE = "I100"
@@ -315,10 +315,11 @@ def _object_level(r: Realized, mv: TMove, L: float) -> S.ObjectLevel:
         g = dg.global_index(c, len(res.word[c]) if end == "E_r" else 0)
         length = after.span(g).length / L
         direction = "over" if raw.over else "under"
-    elif mv.op == "CO_I":
+    elif mv.op == "CO_I":  # the language's `at` and `size` of a loop (realize.loop_place)
         direction = "over" if raw.over else "under"
-        xs = sorted(s for _, s, _ in visits)
-        length = (xs[-1] - xs[0]) / L if len(xs) == 2 else None
+        place = loop_place(r.before, after, mv)
+        if place is not None:
+            position, length = place
     elif mv.op == "CO_II" and len(new) == 2:
         a = [s for c, s, _ in after.crossing_s(new[0]) + after.crossing_s(new[1])
              if c == m.component and _moved(r, s)]

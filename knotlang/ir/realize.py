@@ -892,7 +892,11 @@ def _loop_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
             continue
         # the part nearest the gripper is the earlier one when the free part is E_r's
         level = "over" if first_over == (free == "E_r") else "under"
-        for rho in (0.04, 0.03, 0.05, 0.022):
+        # the loop's rope is about 1.5 pi rho + 1.6 rho + 0.035 (see ``length`` below)
+        asked = ()
+        if step is not None and getattr(step, "size", None) is not None:
+            asked = (min(0.12, max(0.015, (step.size * fr.shape.lengths[c] - 0.035) / (1.5 * math.pi + 1.6))),)
+        for rho in (*asked, 0.04, 0.03, 0.05, 0.022):
             e = 0.035 if rho > 0.025 else 0.025
             for d in (0.04, 0.03, 0.022):
                 length = e + 1.5 * math.pi * rho + 1.6 * rho + d  # about the path's length
@@ -1026,7 +1030,8 @@ def _twist_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
             continue
         # rope in the curl (a loop 7-10 cm across takes 0.3-0.47 m, and draws the free side in
         # by about two thirds of that: rope the later steps need)
-        for length in (0.377, 0.471, 0.302):
+        asked = (step.size * L,) if step is not None and getattr(step, "size", None) is not None else ()
+        for length in (*asked, 0.377, 0.471, 0.302):
             m = max(8, int(round(length / h)))
             length = m * h
             for frac in at:
@@ -1290,6 +1295,7 @@ class Tally:
     wrong: int = 0
     crowded: int = 0
     rear: int = 0  # candidates left out because they pass the carried part under (front only)
+    misplaced: int = 0  # loops away from the step's `at` or of another `size`
     end_under: bool = False  # carrying the end was not tried: it would pass under (front only)
 
     def reason(self) -> str:
@@ -1301,10 +1307,48 @@ class Tally:
                      "end's tip")
         why = [f"{n} {what}" for n, what in ((self.taut, "would pull the rope tight against its anchors"),
                                               (self.wrong, "give another crossing state"),
-                                              (self.crowded, "lay strands too close or cross them too flat"))
+                                              (self.crowded, "lay strands too close or cross them too flat"),
+                                              (self.misplaced, "make the loop elsewhere or of another size "
+                                                               "than the step's `at`/`size`"))
                if n]
         return (f"no path realizes it: {self.tried} candidate path{'s' if self.tried != 1 else ''} tried"
                 + (f" ({', '.join(why)})" if why else "") + rear)
+
+
+#: a loop's middle may lie this far (fraction of its segment) from the step's ``at``
+AT_TOLERANCE = 0.1
+#: a loop's rope may differ from the step's ``size`` by this fraction of it (or 0.03 of the rope)
+SIZE_TOLERANCE = 0.25
+
+
+def loop_place(before: Layout, after: Layout, move: Move) -> tuple[float, float] | None:
+    """A kink's (CO_I) ``at`` and ``size`` as the language defines them: the middle of the
+    rope between the crossing's two visits, as a fraction of the segment the kink was made
+    in, and that rope's length as a fraction of the component's (``None`` if not a kink)."""
+    if move.op != "CO_I":
+        return None
+    visits = after.crossing_s(move.raw.crossings[0])
+    if len(visits) != 2:
+        return None
+    span = before.span(move.raw.segments[0])
+    lo, hi = sorted(v[1] for v in visits)
+    at = (0.5 * (lo + hi) - span.start) / span.length if span.length > 0 else 0.5
+    return min(1.0, max(0.0, at)), (hi - lo) / after.shape.lengths[span.component]
+
+
+def loop_as_asked(before: Layout, after: Layout, move: Move, step) -> bool:
+    """Does a realized kink honour the step's ``at`` and ``size`` (within the tolerances)?"""
+    if step is None or move.op != "CO_I" or (getattr(step, "at", None) is None and getattr(step, "size", None) is None):
+        return True
+    got = loop_place(before, after, move)
+    if got is None:
+        return False
+    at, size = got
+    if step.at is not None and abs(at - step.at) > AT_TOLERANCE:
+        return False
+    if getattr(step, "size", None) is not None and abs(size - step.size) > max(SIZE_TOLERANCE * step.size, 0.03):
+        return False
+    return True
 
 
 def _check(lay: Layout, move: Move, fixed: frozenset[tuple[int, str]]):
@@ -1364,6 +1408,9 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             continue
         if after.state != move.result:
             tally.wrong += 1
+            continue
+        if not loop_as_asked(lay, after, move, step):
+            tally.misplaced += 1
             continue
         q = quality(after, fixed)
         if not q.acceptable(diameter):

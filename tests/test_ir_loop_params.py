@@ -1,0 +1,61 @@
+"""A loop step's `at` and `size` reach the IR: the realized kink is where and as big as asked.
+
+`at` is the middle of the rope between the new crossing's two visits (a fraction of the
+segment the kink is made in), `size` that rope's length over the rope's; the IR's
+object_level reports both the same way (docs/language.md, docs/ir.md), which is also what
+`knotc learn` measures on a demonstration.
+"""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from knotlang.ir.lower import LoweringError, Options, lower
+from knotlang.recipe import check_text
+
+RECIPE = """knot t "t" {{
+  rope r length 0.8 m diameter 6 mm
+  fix r.E_l clamp
+  steps {{
+    loop r {params} sign - first over as A
+  }}
+}}
+"""
+
+
+def _loop(params: str, front: bool = False):
+    text = RECIPE.format(params=params)
+    rep = check_text(text, "t.knot")
+    assert rep.ok, [d.message for d in rep.diagnostics]
+    opts = Options(front=frozenset({"loop production"})) if front else Options()
+    doc = lower(rep.recipes[0], "t.knot", text, opts)
+    (step,) = [s for s in doc.steps if s.kind == "move"]
+    return step.object_level
+
+
+@settings(max_examples=12, deadline=None)
+@given(at=st.sampled_from([0.4, 0.5, 0.6]), size=st.sampled_from([0.2, 0.3, 0.45, 0.55]))
+def test_loop_lies_where_and_is_as_big_as_asked(at, size):
+    ol = _loop(f"at {at} size {size}")
+    assert abs(ol.position - at) <= 0.1
+    assert abs(ol.length - size) <= max(0.25 * size, 0.03)
+
+
+@pytest.mark.parametrize("size", [0.2, 0.45])
+def test_front_loop_honours_size_too(size):
+    ol = _loop(f"at 0.5 size {size}", front=True)
+    assert abs(ol.length - size) <= max(0.25 * size, 0.03)
+
+
+def test_size_changes_the_loop():
+    small, big = _loop("size 0.2"), _loop("size 0.55")
+    assert big.length > small.length + 0.2
+
+
+def test_loop_too_big_for_the_rope_is_refused_with_the_reason():
+    with pytest.raises(LoweringError) as e:
+        _loop("at 0.5 size 0.95")
+    (d,) = e.value.diagnostics
+    assert d.code == "I100" and "`size`" in d.message and d.line == 5
