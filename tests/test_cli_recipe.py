@@ -272,3 +272,30 @@ def test_output_does_not_depend_on_the_hash_seed():
             doc = json.loads(a.stdout)
             assert [f["path"] for f in doc["files"]] == files
             assert doc["errors"] >= 30 and all(f["diagnostics"] or f["ok"] for f in doc["files"])
+
+
+def test_output_to_a_device_or_through_a_link_keeps_them(tmp_path):
+    """`-o /dev/null` must not replace the device with a file (knotc may run as root: it did),
+    and `-o link` replaces the file the link points to, not the link. A FIFO stands in for
+    the device here, so a regression cannot break the test machine's /dev/null."""
+    import os
+    import stat
+
+    from knotlang.cli.common import write_atomic
+
+    real = tmp_path / "real.txt"
+    real.write_text("old")
+    link = tmp_path / "link.txt"
+    link.symlink_to(real)
+    write_atomic(link, "new")
+    assert link.is_symlink() and real.read_text() == "new"
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    import threading
+
+    got = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()), daemon=True)
+    reader.start()
+    write_atomic(fifo, "through")
+    reader.join(5)
+    assert got == ["through"] and stat.S_ISFIFO(os.stat(fifo).st_mode)

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import stat
 import sys
 import tempfile
 from pathlib import Path
@@ -120,7 +121,11 @@ def emit_json(obj: Any) -> None:
 
 
 def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
-    """Write a whole file or nothing: temp file beside it, then rename. ``-`` is stdout."""
+    """Write a whole file or nothing: temp file beside it, then rename. ``-`` is stdout.
+
+    A path that is not a regular file (``/dev/null``, a FIFO, a terminal) is written to in
+    place: renaming over it would replace the device with a file. A symbolic link is
+    followed, so the file it points to is the one replaced."""
     if str(path) == "-":
         if isinstance(data, bytes):
             sys.stdout.buffer.write(data)
@@ -128,8 +133,16 @@ def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
             sys.stdout.write(data)
         sys.stdout.flush()
         return
-    target = Path(path)
     mode = "wb" if isinstance(data, bytes) else "w"
+    target = Path(os.path.realpath(path))
+    try:
+        special = not stat.S_ISREG(target.stat().st_mode) and not target.is_dir()
+    except FileNotFoundError:
+        special = False
+    if special:
+        with open(target, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as f:
+            f.write(data)
+        return
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
     try:
         with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as f:
