@@ -129,11 +129,6 @@ def _state(text: str, labels: Sequence[str], comps) -> Any:
     return s
 
 
-def step_kind(op: str) -> str:
-    return {"CO_I": "loop", "CO_II": "cross", "CO_IV": "cross", "AO_III": "arrange",
-            "UO_IV": "pull_out", "UO_I": "pull_kink", "UO_II": "pull_apart"}[op]
-
-
 def keyword(step) -> str:
     """The keyword the step is written with (its first word; the operation for a planned step)."""
     if step.source is not None and step.source.text.split():
@@ -143,9 +138,9 @@ def keyword(step) -> str:
 
 def skill(step) -> str:
     """Yamakawa's skill the step is performed with, as the recipe language defines it."""
-    from ...recipe.ast import NOWHERE, Step
+    from ...recipe.ast import skill_of
 
-    return Step(keyword(step), step_kind(step.move.op), NOWHERE).skill
+    return skill_of(keyword(step), step.move.op)
 
 
 def free_end_distance(doc, component: str, s: float) -> float:

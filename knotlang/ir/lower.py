@@ -16,6 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from ..diagnostics import Diagnostic, DiagnosticError
+from ..recipe.ast import skill_of
 from ..topology import Move as TMove
 from ..topology import State
 from . import schema as S
@@ -110,18 +111,27 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
     if diags:
         raise LoweringError(diags)
     failed: PlanNotRealizable | None = None
+    failed_plan = (moves, syntax)
     realized = None
-    for lay0 in starts:
-        try:
-            realized = realize_plan(lay0, moves, syntax, frozenset(fixed_ends), total=options.drags,
-                                    finish=lambda lay: _short_end(lay, fixed_ends, names),
-                                    front=[node is not None and node.skill in options.front for node in syntax])
+    # a declarative recipe: the planner's other plans in turn when one's geometry does not work out
+    plans = [(moves, syntax)] + [([st.move for st in alt], [st.step for st in alt]) for alt in checked.alternatives]
+    for plan_moves, plan_syntax in plans:
+        for lay0 in starts:
+            try:
+                realized = realize_plan(lay0, plan_moves, plan_syntax, frozenset(fixed_ends), total=options.drags,
+                                        finish=lambda lay: _short_end(lay, fixed_ends, names),
+                                        front=[(node.skill if node else skill_of(None, mv.op)) in options.front
+                                               for node, mv in zip(plan_syntax, plan_moves)])
+                break
+            except PlanNotRealizable as e:  # report the plan and start that got furthest
+                if failed is None or e.index > failed.index:
+                    failed, failed_plan = e, (plan_moves, plan_syntax)
+        if realized is not None:
+            moves, syntax = plan_moves, plan_syntax
             break
-        except PlanNotRealizable as e:  # report the start that got furthest
-            if failed is None or e.index > failed.index:
-                failed = e
     if realized is None:
         e = failed
+        moves, syntax = failed_plan
         node = syntax[e.index]
         hint = ("give `at`, `angle` or `length` to steer it, or change the steps before so they leave "
                 "more room")
@@ -132,7 +142,9 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
             elif node.skill in options.front:
                 hint = ("this robot works from above the table; a robot that can pass rope under rope "
                         "(the hand's rope permutation, say) can do this step")
-        raise LoweringError([_diag(NOT_REALIZABLE, f"step {e.index + 1} ({moves[e.index].op}) cannot be "
+        which = (f"none of the planner's {len(plans)} plans can be done on the rope; in the one that got "
+                 f"furthest, " if len(plans) > 1 else "")
+        raise LoweringError([_diag(NOT_REALIZABLE, f"{which}step {e.index + 1} ({moves[e.index].op}) cannot be "
                                    f"done on the rope as the steps before leave it: {e.reason}",
                                    _span(node, recipe), hint=hint)]) from None
     lift = float(options.lift_height)

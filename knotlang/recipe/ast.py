@@ -139,6 +139,17 @@ class Step:
         return "rope permutation"  # AO_III: the fingers slide one strand over a crossing
 
 
+#: the step kind each basic operation is written as (a planned step has only its operation)
+KIND_OF_OPERATION = {"CO_I": "loop", "CO_II": "cross", "CO_IV": "cross", "AO_III": "arrange",
+                     "UO_IV": "pull_out", "UO_I": "pull_kink", "UO_II": "pull_apart"}
+
+
+def skill_of(keyword: str | None, op: str) -> str:
+    """Yamakawa's skill of a step written with ``keyword`` (``None``: a planned step, written
+    as its basic operation ``op``): the one rule the IR and the backends share."""
+    return Step(keyword or op, KIND_OF_OPERATION[op], NOWHERE).skill
+
+
 @dataclass
 class Tighten:
     auto: bool

@@ -53,6 +53,9 @@ class CheckedRecipe:
     final: State | None = None
     goal: State | None = None
     planned: bool = False  # the steps came from the planner (declarative recipe)
+    #: a declarative recipe's other plans the robot can do, best first after ``steps``' own
+    #: (the IR tries them in turn when a plan's geometry does not work out on the rope)
+    alternatives: list[list[CheckedStep]] = field(default_factory=list)
     created: dict[str, int] = field(default_factory=dict)  # label -> step index that made it
     removed: dict[str, int] = field(default_factory=dict)  # label -> step index that removed it
     used_labels: set[str] = field(default_factory=set)
@@ -152,7 +155,8 @@ def _plan(out: CheckedRecipe) -> None:
     try:
         res = plan(out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16)
         cap = capability_of(r)
-        best = select([p.moves for p in res.plans], cap).best if res.plans else None
+        ranked = select([p.moves for p in res.plans], cap).ranked if res.plans else ()
+        best = ranked[0] if ranked else None
     except ValueError as exc:
         out.diagnostics.append(_diag(UNREACHABLE, f"no plan reaches the goal: {exc}", r.goal.span))
         return
@@ -166,11 +170,16 @@ def _plan(out: CheckedRecipe) -> None:
             msg, hint = "no plan reaches the goal from the start" + why, None
         out.diagnostics.append(_diag(UNREACHABLE, msg, r.goal.span, hint=hint))
         return
-    state = out.start
-    for mv in best.moves:
-        out.steps.append(CheckedStep(None, mv, state, mv.result))
-        state = mv.result
-    out.final = state
+    for k, realization in enumerate(ranked):
+        state = out.start
+        steps = []
+        for mv in realization.moves:
+            steps.append(CheckedStep(None, mv, state, mv.result))
+            state = mv.result
+        if k == 0:
+            out.steps, out.final = steps, state
+        else:
+            out.alternatives.append(steps)
     out.planned = True
 
 
