@@ -167,3 +167,18 @@ def test_a_file_without_a_knot_is_a_lint_warning():
     rep = check_text("# only a comment\n", "empty.knot", lint=True)
     assert [(d.code, d.severity, d.line) for d in rep.diagnostics] == [("K111", "warning", 1)]
     assert check_text("# only a comment\n", "empty.knot").diagnostics == []  # `check`: errors only
+
+
+def test_allow_comment_silences_that_warning_on_its_line_only():
+    from knotlang.recipe import check_text
+
+    base = "knot k {\n  steps {%s\n    loop r sign - first over as A\n  }\n}\n"
+    codes = lambda text: [d.code for d in check_text(text, "k.knot", lint=True).diagnostics]  # noqa: E731
+    assert "K106" in codes(base % "")  # label A is never used
+    text = "knot k {\n  steps {\n    loop r sign - first over as A  # knotc: allow K106\n  }\n}\n"
+    assert "K106" not in codes(text)
+    assert "K106" in codes(text.replace("allow K106", "allow K107"))
+    assert "K106" not in codes(text.replace("allow K106", "allow K103, K106"))
+    # an error is never allowed away
+    bad = "knot k {\n  steps {\n    loop q sign - first over  # knotc: allow K020\n  }\n}\n"
+    assert [d for d in check_text(bad, "k.knot", lint=True).diagnostics if d.severity == "error"]

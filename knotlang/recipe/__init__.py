@@ -8,6 +8,7 @@ True
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 from ..diagnostics import Diagnostic
@@ -50,6 +51,23 @@ def decode(data: bytes) -> tuple[str | None, list[Diagnostic]]:
     return text.lstrip("\ufeff"), []
 
 
+_ALLOW = re.compile(r"#\s*knotc:\s*allow\s+([A-Z]\d{3}(?:\s*,\s*[A-Z]\d{3})*)")
+
+
+def allowed_away(diags: list[Diagnostic], text: str) -> list[Diagnostic]:
+    """Warnings whose line carries ``# knotc: allow CODE[, CODE]`` are dropped: the author has
+    looked and keeps it (like a linter's ``noqa``). Errors are never dropped."""
+    lines = text.splitlines()
+    out = []
+    for d in diags:
+        if d.severity == "warning" and 1 <= d.line <= len(lines):
+            m = _ALLOW.search(lines[d.line - 1])
+            if m and d.code in {c.strip() for c in m.group(1).split(",")}:
+                continue
+        out.append(d)
+    return out
+
+
 def check_text(text: str, path: str = "<input>", *, lint: bool = False, claims: bool = True) -> FileReport:
     """Parse and check every recipe of one file; with ``lint`` add the warnings."""
     f, diags = parse(text, path)
@@ -65,7 +83,7 @@ def check_text(text: str, path: str = "<input>", *, lint: bool = False, claims: 
         if lint and c.ok:
             from .lint import lint as run_lint
 
-            c.diagnostics += run_lint(c)
+            c.diagnostics += allowed_away(run_lint(c), text)
         if not lint:  # `check` reports errors only; warnings are the linter's
             c.diagnostics = [d for d in c.diagnostics if d.severity == "error"]
         rep.recipes.append(c)
