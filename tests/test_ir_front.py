@@ -112,3 +112,24 @@ def test_a_family_that_meets_unmeasurable_rope_ends_without_ending_the_search():
         yield from ("b", "c", "d")
 
     assert list(_interleave(broken(), fine())) == ["a", "b", "c", "d"]
+
+
+@pytest.mark.parametrize("first", ["under", "over"])
+def test_end_under_a_free_strand_is_done_by_carrying_that_strand_s_end_over(first):
+    """From above, `move r.E_r under r.E_l -> A` with E_l free: the gripper carries E_l over
+    E_r's terminal segment instead (the same crossing, the same state), never rope under rope."""
+    from knotlang.ir.lower import Options, lower
+    from knotlang.recipe import check_text
+
+    text = ("knot k {\n  rope r length 0.8 m diameter 6 mm\n  steps {\n"
+            f"    loop r sign + first {first} as A\n    move r.E_r under r.E_l -> A sign +\n  }}\n}}\n")
+    rep = check_text(text, "k.knot")
+    assert rep.ok, [d.message for d in rep.diagnostics]
+    doc = lower(rep.recipes[0], "k.knot", text, Options(front=frozenset(SKILLS)))
+    step = [s for s in doc.steps if s.kind == "move"][1]
+    assert step.state_after == rep.recipes[0].final.text
+    assert step.action.level == "over"
+    carry = next(g for g in step.action.grasps if g.role == "carry")
+    assert carry.approach == "front"
+    # the carried point lies on E_l's side of the old crossing: E_l's end was carried
+    assert carry.arc_length < doc.steps[0].kdata_after.components[0].length / 2

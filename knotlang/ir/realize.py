@@ -27,7 +27,7 @@ segment out of that face, and ends in the face on the other side.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Sequence
 
 import numpy as np
@@ -181,7 +181,9 @@ class _Frame:
         """The stretch of rope the manipulation must cross: the crossed segment, or
         for a strand crossed by itself the part left lying still."""
         c, s = m.target
-        if m.family in ("swing", "loop", "twist"):
+        if "crosses" in m.params:  # the strand's own end carried across (:func:`_strand_end_candidates`)
+            g = m.params["crosses"]
+        elif m.family in ("swing", "loop", "twist"):
             g = move.raw.segments[0]
         elif m.family == "bight" or m.passes == 2:
             g = self.lay.segment_at(c, min(max(s, 1e-6), self.shape.lengths[c] - 1e-6))
@@ -1199,6 +1201,26 @@ def _strand_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                                passes=-1)
 
 
+def _strand_end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
+    """CO_IV with the end passing under a strand that ends free, done from the front: carry the
+    strand's own end over the first end's terminal segment instead. The crossing made is the
+    same (the strand over the end's terminal segment), so is the state; the gripper only ever
+    passes rope over rope. The recipe's `at`/`angle`/`length` describe the other end's carry
+    and are not applied to this one."""
+    raw = move.raw
+    if raw.over or raw.end is None:
+        return
+    c, end = raw.end
+    g_t = move.source.diagram.global_index(c, 0 if end == "E_l" else len(move.source.word[c]))
+    for twin in move.source.moves(uncrossing=False, crossing=True):
+        tr = twin.raw
+        if (twin.op != "CO_IV" or not tr.over or tr.end is None or tr.end == raw.end or tr.end in fr.fixed
+                or list(tr.segments) != [g_t] or twin.result != move.result):
+            continue
+        for m in _end_candidates(fr, twin, None):
+            yield replace(m, params={**m.params, "crosses": g_t, "end": tr.end[1]})
+
+
 def _co4_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     yield from _interleave(_strand_candidates(fr, move, step), _end_candidates(fr, move, step),
                            _taut_candidates(fr, move, step))
@@ -1380,7 +1402,9 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
     family = _check(lay, move, fixed)
     tally = tally if tally is not None else Tally()
     if front and move.op == "CO_IV" and not move.raw.over:
-        family = _strand_candidates  # every carried end would pass under: only the strand is front
+        # every carried end would pass under: only the strand, by a bight or by its own end, is front
+        def family(fr_, mv_, st_):
+            return _interleave(_strand_candidates(fr_, mv_, st_), _strand_end_candidates(fr_, mv_, st_))
         tally.end_under = True
     fr = _Frame(lay, fixed)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
