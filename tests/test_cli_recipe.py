@@ -299,3 +299,29 @@ def test_output_to_a_device_or_through_a_link_keeps_them(tmp_path):
     write_atomic(fifo, "through")
     reader.join(5)
     assert got == ["through"] and stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+
+@pytest.mark.parametrize("command", [["compile", "{f}", "--emit", "ir", "-o", "{o}"], ["report", "{f}", "-o", "{o}"],
+                                     ["simulate", "{f}", "--json"]])
+def test_a_file_without_a_knot_is_a_located_rejection(tmp_path, capsys, command):
+    from knotlang.cli import main
+
+    f = tmp_path / "empty.knot"
+    f.write_text("# nothing here\n")
+    argv = [a.format(f=f, o=tmp_path / "out") for a in command]
+    if command[0] == "simulate":
+        pytest.importorskip("mujoco")
+    assert main(argv) == 1
+    captured = capsys.readouterr()
+    assert "K111" in captured.err + captured.out and "Traceback" not in captured.err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("bad", [["--seed", "-1"], ["--timeout", "nan"], ["--frame-period", "0"]])
+def test_simulate_number_options_are_usage_errors(tmp_path, capsys, bad):
+    from knotlang.cli import main
+
+    recipe = Path(__file__).resolve().parents[1] / "recipes" / "overhand.knot"
+    with pytest.raises(SystemExit) as e:
+        main(["simulate", str(recipe), *bad])
+    assert e.value.code == 2 and "Traceback" not in capsys.readouterr().err

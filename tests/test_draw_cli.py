@@ -109,4 +109,4 @@ def test_usage_errors_exit_2(argv):
 
 def test_unwritable_output(tmp_path):
     code, out, err = run(["state", "draw", OVERHAND, "-o", str(tmp_path / "no" / "x.svg")])
-    assert code == 1 and out == "" and "cannot write" in err and "Traceback" not in err
+    assert code == 2 and out == "" and "cannot write" in err and "Traceback" not in err

@@ -78,7 +78,7 @@ def test_graph_usage_errors(capsys, tmp_path):
             main(argv)
         assert exc.value.code == 2
     code, _, err = run(capsys, "graph", SLIPKNOT, "-o", str(tmp_path / "no" / "x.json"))
-    assert code == 1 and "cannot write" in err
+    assert code == 2 and "cannot write" in err
 
 
 def test_plan_tying_json(capsys):

@@ -92,7 +92,7 @@ def run(args) -> int:
     path = "<stdin>" if args.file == "-" else args.file
     from ..recipe import check_bytes
 
-    rep = check_bytes(data, path)
+    rep = check_bytes(data, path, require_knot=True)
     if not rep.ok:
         _report(args, False, [d for d in rep.diagnostics if d.severity == "error"], path, rep.text)
         return 1

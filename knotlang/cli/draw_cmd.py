@@ -60,7 +60,7 @@ def cmd_draw(args) -> int:
             write_atomic(args.output, render_svg(lay, title=not args.no_caption))
         except OSError as e:
             print(f"knotc: error: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
-            return 1
+            return 2
     if args.json:
         out = lay.to_json()
         if args.output:

@@ -53,9 +53,9 @@ def cmd_graph(args) -> int:
             try:
                 _write(g, args.output)
             except OSError as exc:
-                print(f"knotc graph: cannot write {args.output}: {exc.strerror or exc}",
+                print(f"knotc graph: error: cannot write {args.output}: {exc.strerror or exc}",
                       file=sys.stderr)
-                return 1
+                return 2
         if args.json:
             emit_json(out)
         else:

@@ -70,7 +70,7 @@ def cmd_learn(args) -> int:
         write_atomic(args.output, learned.text)
     except OSError as e:
         print(f"knotc: error: cannot write {args.output}: {e.strerror or e}", file=sys.stderr)
-        return 1
+        return 2
     if args.json:
         emit_json(report_json(learned, args.output))
     elif args.output != "-":

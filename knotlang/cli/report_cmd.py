@@ -88,7 +88,7 @@ def run_report(args) -> int:
     path = "<stdin>" if args.file == "-" else args.file
     from ..recipe import check_bytes
 
-    rep = check_bytes(data, path)
+    rep = check_bytes(data, path, require_knot=True)
     if not rep.ok:
         errors = [d for d in rep.diagnostics if d.severity == "error"]
         if args.json:

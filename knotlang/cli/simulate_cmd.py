@@ -15,6 +15,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from .common import number_arg
+
 
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="replay compiled motions on a simulated rope (MuJoCo) and check each step",
@@ -28,13 +30,13 @@ def register(sub) -> None:
                         "hand, ...) whose tool paths are replayed")
     p.add_argument("--recipe", metavar="NAME", help="which knot of the file (needed when it has several)")
     p.add_argument("--sim-config", metavar="FILE", help="simulation parameters (YAML; docs/simulation.md)")
-    p.add_argument("--seed", type=int, metavar="N",
+    p.add_argument("--seed", type=number_arg(int, 0), metavar="N",
                    help="perturb the initial rope layout smoothly with this seed (same start state)")
-    p.add_argument("--timeout", type=float, default=300.0, metavar="S",
+    p.add_argument("--timeout", type=number_arg(float, 0.0, above=True), default=300.0, metavar="S",
                    help="wall-clock bound of the run in seconds (default 300)")
     p.add_argument("--steps", type=int, metavar="N", help="replay only the first N steps")
     p.add_argument("--frames", metavar="DIR", help="write PNG frames of the run into DIR")
-    p.add_argument("--frame-period", type=float, default=0.1, metavar="S",
+    p.add_argument("--frame-period", type=number_arg(float, 0.0, above=True), default=0.1, metavar="S",
                    help="simulated seconds between frames (default 0.1)")
     p.add_argument("--video", metavar="OUT", help="also encode the frames as a video (needs ffmpeg)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
@@ -97,7 +99,7 @@ def _load_document(args):
     from ..recipe import check_bytes
     from .common import pick_recipe
 
-    rep = check_bytes(data, path)
+    rep = check_bytes(data, path, require_knot=True)
     if not rep.ok:
         return _diags(args, [d for d in rep.diagnostics if d.severity == "error"], path, rep.text)
     checked, problem = pick_recipe(rep.recipes, args.recipe, path)

@@ -68,8 +68,10 @@ def allowed_away(diags: list[Diagnostic], text: str) -> list[Diagnostic]:
     return out
 
 
-def check_text(text: str, path: str = "<input>", *, lint: bool = False, claims: bool = True) -> FileReport:
-    """Parse and check every recipe of one file; with ``lint`` add the warnings."""
+def check_text(text: str, path: str = "<input>", *, lint: bool = False, claims: bool = True,
+               require_knot: bool = False) -> FileReport:
+    """Parse and check every recipe of one file; with ``lint`` add the warnings. With
+    ``require_knot`` a file that defines no knot is an error (a command that compiles one)."""
     f, diags = parse(text, path)
     rep = FileReport(path, text, f, diagnostics=list(diags))
     if f is None:
@@ -88,8 +90,9 @@ def check_text(text: str, path: str = "<input>", *, lint: bool = False, claims: 
             c.diagnostics = [d for d in c.diagnostics if d.severity == "error"]
         rep.recipes.append(c)
         rep.diagnostics += c.diagnostics
-    if lint and not f.recipes:
-        rep.diagnostics.append(Diagnostic(NO_KNOT, "the file defines no knot", 1, 1, 1, severity="warning",
+    if (lint or require_knot) and not f.recipes:
+        rep.diagnostics.append(Diagnostic(NO_KNOT, "the file defines no knot", 1, 1, 1,
+                                          severity="error" if require_knot else "warning",
                                           hint="a recipe starts `knot NAME { ... }` (docs/language.md)"))
     names: dict[str, int] = {}
     for r in f.recipes:
