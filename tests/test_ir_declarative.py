@@ -65,3 +65,16 @@ def test_failure_names_how_many_plans_were_tried():
         lower(checked, "slip.knot", text)
     (d,) = e.value.diagnostics
     assert d.code == "I100" and f"{1 + len(checked.alternatives)} plans" in d.message
+
+
+def test_a_rope_too_long_for_the_model_is_refused_not_a_memory_error():
+    from knotlang.ir.lower import MAX_POINTS
+
+    text = ('knot t "t" {\n  rope r length 1000000 m diameter 6 mm\n  steps {\n'
+            '    loop r sign - first over as A\n  }\n}\n')
+    rep = check_text(text, "t.knot")
+    assert rep.ok
+    with pytest.raises(LoweringError) as e:
+        lower(rep.recipes[0], "t.knot", text)
+    (d,) = e.value.diagnostics
+    assert d.code == "I104" and f"{MAX_POINTS:,}" in d.message

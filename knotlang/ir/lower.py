@@ -30,6 +30,10 @@ NOT_REALIZABLE = "I100"
 FIXED_END_MOVED = "I101"
 NO_LAYOUT = "I102"
 BAD_TIGHTEN = "I103"
+TOO_LONG = "I104"
+
+#: most rope-model points for all components together (5 mm apart: 500 m of rope)
+MAX_POINTS = 100_000
 
 #: a rope without a declared length / diameter (m)
 DEFAULT_LENGTH = 1.0
@@ -84,6 +88,13 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                                    "of it (the drawing layer), which is not available yet",
                                    recipe.start.span if recipe.start else recipe.span,
                                    hint="start from the unknotted rope: leave out `start`")])
+    points = sum(c.length for c in comps) / options.spacing
+    if points > MAX_POINTS:
+        raise LoweringError([_diag(TOO_LONG, f"the ropes and objects are {sum(c.length for c in comps):g} m long: "
+                                   f"laid out every {options.spacing * 1000:g} mm that is {points:,.0f} points, more "
+                                   f"than the {MAX_POINTS:,} the rope model handles",
+                                   recipe.span, hint="give the real lengths (`length 0.8 m`); the "
+                                   f"limit is {MAX_POINTS * options.spacing:g} m in all")])
     starts = []  # the straight layout, then its mirror image when that differs
     for mirror in (False, True):
         shape = straight(names, kinds, [c.length for c in comps], [c.diameter for c in comps],
