@@ -270,7 +270,7 @@ def test_frames_are_written(overhand_ir_file, tmp_path):
 
 def test_cli_usage_and_rejections(tmp_path, overhand_ir_file):
     r = knotc("simulate", str(overhand_ir_file), "--timeout", "0")
-    assert r.returncode == 2 and "--timeout must be > 0" in r.stderr
+    assert r.returncode == 2 and "--timeout: expected a number > 0" in r.stderr
     r = knotc("simulate", str(overhand_ir_file), "--video", "out.mp4")
     assert r.returncode == 2 and "--frames" in r.stderr
     bad = tmp_path / "bad.yaml"

@@ -119,12 +119,9 @@ def _load_document(args):
 def run(args) -> int:
     from ..sim.config import BAD_INPUT, NO_MUJOCO, OUT_OF_TIME, ConfigError, load
 
-    if args.timeout is not None and not args.timeout > 0:
-        return _usage("--timeout must be > 0 seconds")
+    # --timeout, --frame-period and --seed are checked by argparse (number_arg)
     if args.steps is not None and args.steps < 1:
         return _usage("--steps must be >= 1")
-    if not args.frame_period > 0:
-        return _usage("--frame-period must be > 0 seconds")
     if args.video and not args.frames:
         return _usage("--video encodes the frames: give --frames DIR too")
     if args.video and shutil.which("ffmpeg") is None:
