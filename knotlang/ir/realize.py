@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Callable, Iterator, Sequence
 
 import numpy as np
@@ -997,6 +998,14 @@ def _curl(n: int, length: float, sigma: int, k: float = 0.8) -> np.ndarray:
     return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
 
 
+@lru_cache(maxsize=1)
+def _curl_loop_fraction() -> float:
+    """The part of a curl's rope (:func:`_curl`) between its self-crossing's two visits."""
+    n = 200
+    i, j, _ = _self_cross(_curl(n, 1.0, 1))
+    return (j - i) / n
+
+
 def _self_cross(pts: np.ndarray) -> tuple[int, int, np.ndarray] | None:
     """The first self-crossing of a polyline (by its earlier edge, then the later one):
     ``(edge i, edge j > i + 1, point)``, from the topology core's projection."""
@@ -1032,7 +1041,9 @@ def _twist_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
             continue
         # rope in the curl (a loop 7-10 cm across takes 0.3-0.47 m, and draws the free side in
         # by about two thirds of that: rope the later steps need)
-        asked = (step.size * L,) if step is not None and getattr(step, "size", None) is not None else ()
+        # the loop (rope between the crossing's visits) is a fixed part of the curl's rope
+        asked = ((step.size * L / _curl_loop_fraction(),) if step is not None and getattr(step, "size", None) is not None
+                 else ())
         for length in (*asked, 0.377, 0.471, 0.302):
             m = max(8, int(round(length / h)))
             length = m * h
