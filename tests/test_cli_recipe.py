@@ -325,3 +325,29 @@ def test_simulate_number_options_are_usage_errors(tmp_path, capsys, bad):
     with pytest.raises(SystemExit) as e:
         main(["simulate", str(recipe), *bad])
     assert e.value.code == 2 and "Traceback" not in capsys.readouterr().err
+
+
+def test_fmt_json_reports_every_file(tmp_path, capsys):
+    ugly = tmp_path / "ugly.knot"
+    ugly.write_text("knot k {\n      steps { loop r sign - first over }\n}\n")
+    bad = tmp_path / "bad.knot"
+    bad.write_bytes(b"\xff\xfe")
+    rc = main(["fmt", "--check", "--json", str(OVERHAND), str(ugly), str(bad), str(tmp_path / "missing.knot")])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 2 and out["ok"] is False
+    assert [f["status"] for f in out["files"]] == ["unchanged", "would reformat", "error", "unreadable"]
+    assert out["files"][2]["diagnostics"][0]["code"] == "K000"
+    assert main(["fmt", "--json", str(ugly)]) == 0
+    assert json.loads(capsys.readouterr().out)["files"][0]["status"] == "formatted"
+    assert main(["fmt", "--check", str(ugly)]) == 0
+
+
+@pytest.mark.parametrize("argv", [["compile", "{missing}", "--emit", "ir", "-o", "{o}", "--json"],
+                                  ["compile", "{ok}", "--emit", "ir", "-o", "{nodir}", "--json"],
+                                  ["compile", "{ok}", "--backend", "no-such", "-o", "{o}", "--json"]])
+def test_compile_json_reports_usage_errors_too(tmp_path, capsys, argv):
+    args = [a.format(missing=tmp_path / "missing.knot", o=tmp_path / "o.json", ok=OVERHAND,
+                     nodir=tmp_path / "no" / "o.json") for a in argv]
+    assert main(args) == 2
+    out = json.loads(capsys.readouterr().out)
+    assert out["ok"] is False and out["diagnostics"] and out["file"] == args[1]

@@ -23,13 +23,21 @@ def register(sub) -> None:
         p.set_defaults(func=run, lint=name == "lint")
 
 
-def read_input(path: str) -> bytes | None:
-    """The bytes of a file argument, or None after saying why it cannot be read."""
+def read_bytes(path: str) -> tuple[bytes | None, str | None]:
+    """The bytes of a file argument (``-``: standard input), or ``None`` and why not."""
     try:
-        return sys.stdin.buffer.read() if path == "-" else Path(path).read_bytes()
+        return (sys.stdin.buffer.read() if path == "-" else Path(path).read_bytes()), None
     except OSError as e:
-        print(f"knotc: error: cannot read {path}: {e.strerror or e}", file=sys.stderr)
-        return None
+        return None, f"cannot read {path}: {e.strerror or e}"
+
+
+def read_input(path: str, quiet: bool = False) -> bytes | None:
+    """The bytes of a file argument, or None after saying why it cannot be read (on
+    standard error, unless ``quiet``: the caller reports it in its JSON)."""
+    data, why = read_bytes(path)
+    if why is not None and not quiet:
+        print(f"knotc: error: {why}", file=sys.stderr)
+    return data
 
 
 def report_json(rep: FileReport) -> dict:

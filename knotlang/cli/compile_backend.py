@@ -34,7 +34,8 @@ def _fail(args, diags, source: str, text: str | None, code: int = 1) -> int:
     if getattr(args, "json", False):
         from .common import emit_json
 
-        emit_json({"ok": False, "file": source, "output": None, "backend": args.backend,
+        emit_json({"ok": False, "file": args.file if source == "knotc compile" else source, "output": None,
+                   "backend": args.backend,
                    "diagnostics": [d.to_json() for d in diags]})
     elif text is None and source == "knotc compile":  # not about a file: no line and column
         for d in diags:
@@ -94,8 +95,9 @@ def run(args: Any, ir: Any, source: str, text: str | None) -> int:
     try:
         written = write_program(result.program, out, args.format)
     except OSError as exc:
-        print(f"knotc compile: error: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
-        return 2
+        from .compile_cmd import _usage
+
+        return _usage(f"cannot write {out}: {exc.strerror or exc}", args)
     if getattr(args, "json", False):
         from .common import emit_json
 

@@ -14,7 +14,7 @@ from dataclasses import replace
 import json
 import sys
 
-from .check_cmd import read_input
+from .check_cmd import read_bytes
 from .common import pick_recipe, write_atomic
 
 IR_FORMATS = ("yaml", "json")
@@ -67,28 +67,32 @@ def _report(args, ok: bool, diags, path: str, text: str | None) -> None:
         print(d.render(path, text), file=sys.stderr)
 
 
-def _usage(message: str) -> int:
+def _usage(message: str, args=None) -> int:
+    """A usage error (exit 2): on standard error, and with ``--json`` as the report too."""
     print(f"knotc compile: error: {message}", file=sys.stderr)
+    if args is not None and getattr(args, "json", False):
+        sys.stdout.write(json.dumps({"ok": False, "file": args.file, "output": None, "diagnostics": [
+            {"code": "usage", "severity": "error", "message": message}]}, ensure_ascii=False) + "\n")
     return 2
 
 
 def run(args) -> int:
     backend = getattr(args, "backend", None)
     if backend and args.emit == "ir":
-        return _usage("--emit ir writes the IR; --backend writes a robot program: give one of them")
+        return _usage("--emit ir writes the IR; --backend writes a robot program: give one of them", args)
     if args.for_backend and backend:
-        return _usage("--for NAME goes with --emit ir; --backend NAME already realizes the IR for NAME")
+        return _usage("--for NAME goes with --emit ir; --backend NAME already realizes the IR for NAME", args)
     if not backend and args.format not in (None, *IR_FORMATS):
-        return _usage(f"--format {args.format} needs --backend; the IR is written as yaml or json")
+        return _usage(f"--format {args.format} needs --backend; the IR is written as yaml or json", args)
     if backend and args.format in ("yaml",):
-        return _usage("a robot program is written as json, ros or csv")
+        return _usage("a robot program is written as json, ros or csv", args)
     if args.json and args.output == "-":
-        return _usage("--json prints a report on standard output; give -o FILE for the output")
+        return _usage("--json prints a report on standard output; give -o FILE for the output", args)
     if args.lift_height is not None and not (0.0 < args.lift_height <= 1.0):
-        return _usage("--lift-height must be in (0, 1] m")
-    data = read_input(args.file)
+        return _usage("--lift-height must be in (0, 1] m", args)
+    data, why = read_bytes(args.file)
     if data is None:
-        return 2
+        return _usage(why, args)
     path = "<stdin>" if args.file == "-" else args.file
     from ..recipe import check_bytes
 
@@ -98,7 +102,7 @@ def run(args) -> int:
         return 1
     checked, problem = pick_recipe(rep.recipes, args.recipe, path)
     if problem:
-        return _usage(problem)
+        return _usage(problem, args)
     from ..ir.lower import LoweringError, Options, lower
 
     opts = Options() if args.lift_height is None else Options(lift_height=args.lift_height)
@@ -110,7 +114,7 @@ def run(args) -> int:
             try:
                 get_backend(name)
             except BackendError as exc:
-                return _usage(exc.diagnostics[0].message)
+                return _usage(exc.diagnostics[0].message, args)
         opts = replace(opts, front=_backend_half().front_skills(name))
     try:
         doc = lower(checked, path, rep.text, opts)
@@ -124,6 +128,6 @@ def run(args) -> int:
     try:
         write_atomic(args.output, dumps(doc, args.format or "yaml"))
     except OSError as e:
-        return _usage(f"cannot write {args.output}: {e.strerror or e}")
+        return _usage(f"cannot write {args.output}: {e.strerror or e}", args)
     _report(args, True, [], path, rep.text)
     return 0

@@ -7,7 +7,7 @@ import sys
 from ..recipe import decode, parse
 from ..recipe.fmt import format_file
 from .check_cmd import read_input
-from .common import write_atomic
+from .common import emit_json, write_atomic
 
 
 def register(sub) -> None:
@@ -17,35 +17,49 @@ def register(sub) -> None:
     p.add_argument("files", nargs="+", metavar="FILE", help=".knot files ('-': standard input to standard output)")
     p.add_argument("--check", action="store_true", help="change nothing; exit 1 if a file is not formatted")
     p.add_argument("--diff", action="store_true", help="with --check, show what would change")
+    p.add_argument("--json", action="store_true",
+                   help='print {"ok", "files": [{"path", "status", "diagnostics"}]}: status is formatted, '
+                        "unchanged, would reformat, unreadable, unwritable or error")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     status = 0
+    files = []
+
+    def done(name: str, what: str, diags=(), text: str | None = None) -> None:
+        files.append({"path": name, "status": what, "diagnostics": [d.to_json() for d in diags]})
+        if not args.json:
+            for d in diags:
+                print(d.render(name, text), file=sys.stderr)
+            if what in ("formatted", "would reformat"):
+                print(f"{name}: {what}", file=sys.stderr)
+
     for path in args.files:
-        data = read_input(path)
+        name = "<stdin>" if path == "-" else path
+        data = read_input(path, quiet=args.json)
         if data is None:
+            done(name, "unreadable")
             status = 2
             continue
-        name = "<stdin>" if path == "-" else path
         text, diags = decode(data)
         f = None
         if text is not None:
             f, diags = parse(text, name)
         if f is None or any(d.severity == "error" for d in diags):
-            for d in diags:
-                print(d.render(name, text), file=sys.stderr)
+            done(name, "error", diags, text)
             status = max(status, 1)
             continue
         out = format_file(f)
         if path == "-" and not args.check:
-            sys.stdout.write(out)
+            sys.stdout.write(out)  # the formatted text is the output: no report mixed into it
             continue
         if out == text:
+            done(name, "unchanged")
             continue
         if args.check:
-            print(f"{name}: would reformat", file=sys.stderr)
-            if args.diff:
+            done(name, "would reformat")
+            if args.diff and not args.json:
                 import difflib
 
                 sys.stderr.writelines(difflib.unified_diff(text.splitlines(True), out.splitlines(True),
@@ -55,8 +69,12 @@ def run(args) -> int:
             try:
                 write_atomic(path, out)
             except OSError as e:
-                print(f"knotc: error: cannot write {path}: {e.strerror or e}", file=sys.stderr)
+                if not args.json:
+                    print(f"knotc: error: cannot write {path}: {e.strerror or e}", file=sys.stderr)
+                done(name, "unwritable")
                 status = 2
                 continue
-            print(f"{name}: formatted", file=sys.stderr)
+            done(name, "formatted")
+    if args.json and not (len(args.files) == 1 and args.files[0] == "-" and not args.check):
+        emit_json({"ok": status == 0, "files": files})
     return status
