@@ -78,3 +78,17 @@ def test_a_rope_too_long_for_the_model_is_refused_not_a_memory_error():
         lower(rep.recipes[0], "t.knot", text)
     (d,) = e.value.diagnostics
     assert d.code == "I104" and f"{MAX_POINTS:,}" in d.message
+
+
+def test_the_search_is_bounded_and_says_so(monkeypatch):
+    """Every plan and start layout share one drag budget (RECIPE_DRAGS x Options.drags)."""
+    import knotlang.ir.lower as L
+
+    checked, text = _checked(0.8)
+    seen = []
+    with pytest.raises(LoweringError):
+        lower(checked, "slip.knot", text, Options(drags=20), progress=seen.append)
+    assert seen and all("drags left" in m for m in seen)
+    lefts = [int(m.split(", ")[-1].split()[0]) for m in seen]
+    assert min(lefts) >= 0 and max(lefts) <= 20
+    assert L.RECIPE_DRAGS * 20 >= 20

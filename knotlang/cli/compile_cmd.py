@@ -116,11 +116,16 @@ def run(args) -> int:
             except BackendError as exc:
                 return _usage(exc.diagnostics[0].message, args)
         opts = replace(opts, front=_backend_half().front_skills(name))
+    from ..report.progress import Progress
+
+    progress = Progress()  # a line on a terminal's standard error while the steps are realized
     try:
-        doc = lower(checked, path, rep.text, opts)
+        doc = lower(checked, path, rep.text, opts, progress=progress)
     except LoweringError as e:
+        progress.done()
         _report(args, False, e.diagnostics, path, rep.text)
         return 1
+    progress.done()
     if backend:
         return _backend_half().run(args, doc, path, rep.text)
     from ..ir.serialize import dumps

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -69,7 +69,13 @@ def _diag(code: str, message: str, span, hint: str | None = None) -> Diagnostic:
 # entry point
 # --------------------------------------------------------------------------
 
-def lower(checked, file: str = "<input>", text: str | None = None, options: Options = Options()) -> S.Document:
+#: drags for a whole recipe, as a multiple of ``Options.drags`` (both start layouts and every
+#: plan of a declarative recipe share it: the work stays bounded however many plans there are)
+RECIPE_DRAGS = 4
+
+
+def lower(checked, file: str = "<input>", text: str | None = None, options: Options = Options(),
+          progress: Callable[[str], None] | None = None) -> S.Document:
     """IR of a :class:`knotlang.recipe.CheckedRecipe` that checked without errors.
 
     ``text``: the recipe file's text (each IR step quotes its line). Raises
@@ -126,10 +132,22 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
     realized = None
     # a declarative recipe: the planner's other plans in turn when one's geometry does not work out
     plans = [(moves, syntax)] + [([st.move for st in alt], [st.step for st in alt]) for alt in checked.alternatives]
-    for plan_moves, plan_syntax in plans:
+    pool = [RECIPE_DRAGS * options.drags]
+    for k, (plan_moves, plan_syntax) in enumerate(plans):
+        if pool[0] <= 0:
+            break
         for lay0 in starts:
+            if pool[0] <= 0:
+                break
+            given = min(options.drags, pool[0])  # one search at most options.drags, all of them the pool
+            shared = [given]
+            tell = None
+            if progress is not None:
+                def tell(msg: str, k: int = k) -> None:
+                    progress(f"plan {k + 1}/{len(plans)}: {msg}" if len(plans) > 1 else msg)
             try:
-                realized = realize_plan(lay0, plan_moves, plan_syntax, frozenset(fixed_ends), total=options.drags,
+                realized = realize_plan(lay0, plan_moves, plan_syntax, frozenset(fixed_ends), pool=shared,
+                                        progress=tell,
                                         finish=lambda lay: _short_end(lay, fixed_ends, names),
                                         front=[(node.skill if node else skill_of(None, mv.op)) in options.front
                                                for node, mv in zip(plan_syntax, plan_moves)])
@@ -137,6 +155,8 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
             except PlanNotRealizable as e:  # report the plan and start that got furthest
                 if failed is None or e.index > failed.index:
                     failed, failed_plan = e, (plan_moves, plan_syntax)
+            finally:
+                pool[0] -= given - shared[0]
         if realized is not None:
             moves, syntax = plan_moves, plan_syntax
             break
@@ -155,6 +175,8 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                         "(the hand's rope permutation, say) can do this step")
         which = (f"none of the planner's {len(plans)} plans can be done on the rope; in the one that got "
                  f"furthest, " if len(plans) > 1 else "")
+        if pool[0] <= 0:
+            which = f"the search's {RECIPE_DRAGS * options.drags} drags ran out; " + which
         raise LoweringError([_diag(NOT_REALIZABLE, f"{which}step {e.index + 1} ({moves[e.index].op}) cannot be "
                                    f"done on the rope as the steps before leave it: {e.reason}",
                                    _span(node, recipe), hint=hint)]) from None

@@ -1482,7 +1482,8 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
                  fixed: frozenset[tuple[int, str]] = frozenset(), alternatives: int = 3,
                  budget: int = BUDGET, nodes: int = 24, total: int = TOTAL,
                  finish: Callable[[Layout], str | None] | None = None,
-                 front: Sequence[bool] | None = None) -> list[Realized]:
+                 front: Sequence[bool] | None = None, pool: list[int] | None = None,
+                 progress: Callable[[str], None] | None = None) -> list[Realized]:
     """Realize every move in turn, each from the layout the previous one left.
 
     A step that cannot be realized sends the search back to try another layout of
@@ -1490,20 +1491,24 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
     ``total`` drags in all): a greedy choice can leave a face too small for what
     comes next. ``finish`` judges the last layout (a reason it will not do, or
     ``None``): a rejected one sends the search back the same way. ``front[i]``:
-    step ``i`` must be done from the front (see :func:`realizations`). Raises
+    step ``i`` must be done from the front (see :func:`realizations`). ``pool``: a one-item
+    list of drags left, shared with other searches (``total`` when not given); ``progress``
+    hears which step is being tried. Raises
     :class:`PlanNotRealizable` naming the furthest step that failed and why.
     """
     steps = list(steps) if steps is not None else [None] * len(moves)
     front = list(front) if front is not None else [False] * len(moves)
     worst: list = [-1, "no path realizes it", False]
     left = [nodes]
-    pool = [total]
+    pool = pool if pool is not None else [total]  # drags left, shared with the caller's other searches
 
     def note(i: int, reason: str, rear: bool = False) -> None:
         if i > worst[0]:
             worst[:] = [i, reason, rear]
 
     def go(i: int, here: Layout) -> list[Realized] | None:
+        if progress is not None and i < len(moves):
+            progress(f"step {i + 1}/{len(moves)} ({moves[i].op}), {pool[0]} drags left")
         if i == len(moves):
             why = finish(here) if finish is not None and moves else None
             if why is not None:
