@@ -337,6 +337,7 @@ def test_fmt_json_reports_every_file(tmp_path, capsys):
     assert rc == 2 and out["ok"] is False
     assert [f["status"] for f in out["files"]] == ["unchanged", "would reformat", "error", "unreadable"]
     assert out["files"][2]["diagnostics"][0]["code"] == "K000"
+    assert "cannot read" in out["files"][3]["message"]
     assert main(["fmt", "--json", str(ugly)]) == 0
     assert json.loads(capsys.readouterr().out)["files"][0]["status"] == "formatted"
     assert main(["fmt", "--check", str(ugly)]) == 0

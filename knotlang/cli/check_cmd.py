@@ -31,11 +31,10 @@ def read_bytes(path: str) -> tuple[bytes | None, str | None]:
         return None, f"cannot read {path}: {e.strerror or e}"
 
 
-def read_input(path: str, quiet: bool = False) -> bytes | None:
-    """The bytes of a file argument, or None after saying why it cannot be read (on
-    standard error, unless ``quiet``: the caller reports it in its JSON)."""
+def read_input(path: str) -> bytes | None:
+    """The bytes of a file argument, or None after saying why it cannot be read."""
     data, why = read_bytes(path)
-    if why is not None and not quiet:
+    if why is not None:
         print(f"knotc: error: {why}", file=sys.stderr)
     return data
 

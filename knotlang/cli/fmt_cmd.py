@@ -6,7 +6,7 @@ import sys
 
 from ..recipe import decode, parse
 from ..recipe.fmt import format_file
-from .check_cmd import read_input
+from .check_cmd import read_bytes
 from .common import emit_json, write_atomic
 
 
@@ -27,8 +27,11 @@ def run(args) -> int:
     status = 0
     files = []
 
-    def done(name: str, what: str, diags=(), text: str | None = None) -> None:
-        files.append({"path": name, "status": what, "diagnostics": [d.to_json() for d in diags]})
+    def done(name: str, what: str, diags=(), text: str | None = None, message: str | None = None) -> None:
+        entry = {"path": name, "status": what, "diagnostics": [d.to_json() for d in diags]}
+        if message:
+            entry["message"] = message
+        files.append(entry)
         if not args.json:
             for d in diags:
                 print(d.render(name, text), file=sys.stderr)
@@ -37,9 +40,11 @@ def run(args) -> int:
 
     for path in args.files:
         name = "<stdin>" if path == "-" else path
-        data = read_input(path, quiet=args.json)
+        data, why = read_bytes(path)
         if data is None:
-            done(name, "unreadable")
+            if not args.json:
+                print(f"knotc: error: {why}", file=sys.stderr)
+            done(name, "unreadable", message=why)
             status = 2
             continue
         text, diags = decode(data)
@@ -69,9 +74,10 @@ def run(args) -> int:
             try:
                 write_atomic(path, out)
             except OSError as e:
+                why = f"cannot write {path}: {e.strerror or e}"
                 if not args.json:
-                    print(f"knotc: error: cannot write {path}: {e.strerror or e}", file=sys.stderr)
-                done(name, "unwritable")
+                    print(f"knotc: error: {why}", file=sys.stderr)
+                done(name, "unwritable", message=why)
                 status = 2
                 continue
             done(name, "formatted")
