@@ -127,3 +127,32 @@ def test_plan_between_for_the_recipe_checker():
     moves = plan_between(State.unknot(), over)
     assert len(moves) == 3 and moves[-1].result == over
     assert plan_between(over, over) == ()
+
+
+@settings(max_examples=40, deadline=None)
+@given(knotted_curves(max_points=60), st.sampled_from(["E_l", "E_r"]))
+def test_plans_that_keep_an_end_still_never_carry_it(pts, end):
+    """A clamped end: the shortest tying plans that never carry it (never pull it out when
+    untying), at least as long as the unconstrained minimum, ending in the same state."""
+    from knotlang.plan import Limits
+
+    state = project(pts)
+    if state.n_crossings == 0 or state.n_crossings > 9:
+        return
+    limits = Limits(max_states=50_000, timeout=20.0)
+    free = tying_plans(state, limits=limits, max_plans=4)
+    kept = tying_plans(state, limits=limits, max_plans=4, still=frozenset({(0, end)}))
+    for p in kept.plans:
+        assert p.moves[-1].result == state
+        assert all(not (m.op == "CO_IV" and m.raw.end == (0, end)) for m in p.moves)
+        if free.plans and free.minimal:
+            assert len(p.moves) >= len(free.plans[0].moves)
+
+
+def test_figure_eight_with_a_clamped_end_gets_a_longer_plan():
+    eight = State.parse("E_l - C1u+ - C2l+ - C3u- - C4l- - C2u+ - C1l+ - C4u- - C3l- - E_r")
+    free = tying_plans(eight, max_plans=8)
+    kept = tying_plans(eight, max_plans=8, still=frozenset({(0, "E_l")}))
+    assert kept.plans and all(m.raw.end != (0, "E_l") for p in kept.plans for m in p.moves)
+    assert any(m.raw.end == (0, "E_l") for p in free.plans for m in p.moves)
+    assert len(kept.plans[0].moves) >= len(free.plans[0].moves)

@@ -167,20 +167,25 @@ SEARCH_STATES = 2_000_000  # default bound of an untying search (about 700 MB)
 
 
 def untying_plans(state: State, *, arrange: bool = False, method: str = "astar",
-                  limits: Limits | None = None, max_plans: int = 64) -> PlanResult:
+                  limits: Limits | None = None, max_plans: int = 64,
+                  still: frozenset = frozenset()) -> PlanResult:
     """Minimal untying plans of ``state`` (uncrossing moves, AO_III when ``arrange``).
-    Without a state bound, :data:`SEARCH_STATES` applies (memory)."""
+    Without a state bound, :data:`SEARCH_STATES` applies (memory). ``still``: ends
+    ``(component, "E_l"|"E_r")`` never pulled out: the plans are the shortest that
+    leave them where they are (A* only), longer than the minimal ones if need be."""
     limits = limits or Limits()
     if limits.max_states is None:
         limits = Limits(SEARCH_STATES, limits.timeout)
     if method == "iterative":
+        if still:
+            raise ValueError("the iterative algorithm cannot keep ends still; use method 'astar'")
         if arrange:
             raise ValueError("the iterative algorithm uses uncrossing moves only (Wakamatsu §4); "
                              "use method 'astar' with AO_III")
         search = iterative(state, limits=limits)
     elif method == "astar":
         search = astar(state, arrange=arrange, limits=limits, max_plans=max_plans,
-                       tie_budget=0 if max_plans == 1 else TIE_BUDGET)
+                       tie_budget=0 if max_plans == 1 else TIE_BUDGET, still=still)
     else:
         raise ValueError(f"unknown method {method!r} (one of {', '.join(METHODS)})")
     target = _unknot_like(state)

@@ -183,6 +183,9 @@ def _astar(start, goal, expand, h, limits: Limits, max_plans: int, method: str,
         edges = array("i", bytes(4 * len(results)))
         gs = g[s] + 1
         for k, r in enumerate(results):
+            if r is None:  # a move the caller rules out (an end that must stay still)
+                edges[k] = -1
+                continue
             t = ids.get(r)
             if t is None:
                 hr = h(r)
@@ -232,13 +235,17 @@ TIE_BUDGET = 20_000  # expansions spent looking for more minimal plans once one 
 
 
 def astar(state: State, *, arrange: bool = False, limits: Limits | None = None,
-          max_plans: int = 64, tie_budget: int | None = TIE_BUDGET) -> Search:
+          max_plans: int = 64, tie_budget: int | None = TIE_BUDGET,
+          still: frozenset = frozenset()) -> Search:
     """Minimal untying plans of ``state`` (up to ``max_plans``), best-first with
-    the bound :func:`lower_bound`; see :func:`_astar` for ``tie_budget``."""
+    the bound :func:`lower_bound`; see :func:`_astar` for ``tie_budget``.
+    ``still``: ends ``(component, "E_l"|"E_r")`` never pulled out (UO_IV): read
+    backwards, the tying plans never carry them (a clamped end)."""
     movable = None if all(state.movable) else state.movable
+    still = frozenset(still)
 
     def expand(flat):
-        return _moves.successors(flat, movable, arrange)[0]
+        return _moves.successors(flat, movable, arrange, still)[0]
 
     return _astar(flatten(state.word), unknot_flat(len(state.components)), expand, lower_bound,
                   limits or Limits(), max_plans, "astar", tie_budget=tie_budget)

@@ -344,13 +344,17 @@ def _canonical_result(flat, d: Descriptor):
     return res.translate(table)
 
 
-def successors(flat, movable: Sequence[bool] | None = None, arrange: bool = False
-               ) -> tuple[list, bytes]:
+def successors(flat, movable: Sequence[bool] | None = None, arrange: bool = False,
+               still: frozenset = frozenset()) -> tuple[list, bytes]:
     """Canonical flat results of every uncrossing (and arranging) move of a
     canonical flat word, in :func:`all_moves` order, and each move's
-    :data:`OPERATIONS` index. Pure, so it runs in worker processes."""
+    :data:`OPERATIONS` index. Pure, so it runs in worker processes.
+
+    ``still``: ends ``(component, "E_l"|"E_r")`` that must not move: their UO_IV
+    gets ``None`` in place of a result (the list keeps every move's index)."""
     descs = scan(flat, movable, arrange)
-    return [_canonical_result(flat, d) for d in descs], bytes(OP_INDEX[d[0]] for d in descs)
+    return ([None if still and d[0] == "UO_IV" and d[3] in still else _canonical_result(flat, d) for d in descs],
+            bytes(OP_INDEX[d[0]] for d in descs))
 
 
 def expand(batch: Sequence, movable: Sequence[bool] | None = None, arrange: bool = False
