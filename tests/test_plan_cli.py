@@ -144,3 +144,14 @@ def test_plan_to_the_same_state_is_empty(capsys):
     assert code == 0 and d["kind"] == "none" and d["transitions"] == 0 and d["plan"] == []
     code, out, _ = run(capsys, "plan", "E_l - E_r")
     assert code == 0 and "no moves needed" in out
+
+
+def test_a_robot_with_a_clamped_end_gets_the_shortest_plan_that_keeps_it_still(tmp_path, capsys):
+    robot = tmp_path / "clamp.yaml"
+    robot.write_text("preset: scara\nfixed_ends:\n  r.E_l: clamp\n")
+    eight = "E_l - C1u+ - C2l+ - C3u- - C4l- - C2u+ - C1l+ - C4u- - C3l- - E_r"
+    code, out, _ = run(capsys, "plan", eight, "--robot", str(robot), "--json")
+    d = json.loads(out)
+    assert code == 0 and d["transitions"] == 4 and d["selection"]["still"] == ["r.E_l"]
+    assert d["selection"]["minimal_moves"] == 3 and d["selection"]["realized"] > 0
+    assert all(s.get("end") != "E_l" for s in d["plan"])

@@ -104,6 +104,20 @@ def cmd_plan(args) -> int:
     res = make_plans(source, target, arrange=args.arrange, method=args.method,
                      limits=Limits(args.max_states, args.timeout), max_plans=args.plans)
     chosen, selection = _choose(res.plans, cap)
+    if (cap is not None and selection is not None and not selection["realized"] and source.n_crossings == 0
+            and args.method == "astar" and res.plans):
+        # every minimal plan moves a clamped end: the shortest plans that keep those ends still
+        single = len(target.components) == 1
+        still = frozenset((i, end) for i, c in enumerate(target.components) for end in ("E_l", "E_r")
+                          if c.kind == "rope" and cap.is_fixed(c.name, end, single))
+        if still:
+            kept = make_plans(source, target, arrange=args.arrange, method=args.method,
+                              limits=Limits(args.max_states, args.timeout), max_plans=args.plans, still=still)
+            kept_chosen, kept_selection = _choose(kept.plans, cap)
+            if kept_selection is not None and kept_selection["realized"]:
+                kept_selection["still"] = sorted(f"{target.components[i].name}.{e}" for i, e in still)
+                kept_selection["minimal_moves"] = len(res.plans[0].moves)
+                res, chosen, selection = kept, kept_chosen, kept_selection
     seconds = time.perf_counter() - t0
     if res.search.stopped:
         print(f"knotc plan: stopped by --{res.search.stopped}"
@@ -165,6 +179,9 @@ def _print_text(res, chosen, selection, seconds: float, show_all: bool) -> None:
         print(f"no moves needed: {plan.source} is already the goal")
         return
     how = "minimal" if res.minimal else "not proved minimal"
+    if selection is not None and selection.get("still"):
+        how = (f"shortest keeping {', '.join(selection['still'])} still; the minimal plans "
+               f"({selection['minimal_moves']} moves) all move it")
     extra = ""
     if selection is not None:
         if real is not None:
