@@ -148,6 +148,40 @@ def demo(knot: str | State, *, frames: int = 240, points: int = 160, noise: floa
     return Demonstration(noisy, clean, [project([f]) for f in clean], goal, length, diameter)
 
 
+def stop_motion(recipe: str, *, backend: str | None = None, hold: int = 8, noise: float = 0.001,
+                seed: int = 0) -> Demonstration:
+    """A demonstration made of the compiled IR's own rope shapes: the K-data before the
+    first step and after every move, each held for ``hold`` frames, as a camera that
+    only sees the rope at rest between the robot's moves (the moves themselves are the
+    skipped frames). The geometry is the kinematic rope model's, so the parameters a
+    learner measures on it are ones the IR can realize; ``backend`` realizes the steps
+    as that robot does them (``--for``). One-rope recipes only."""
+    from knotlang.backends.base import get_backend
+    from knotlang.backends.compile import recipe_ir
+
+    path = Path(recipe)
+    if not path.exists():
+        path = ROOT / "recipes" / f"{recipe}.knot"
+    doc, _ = recipe_ir(path, backend=get_backend(backend) if backend else None)
+    if len(doc.components) != 1 or doc.components[0].kind != "rope":
+        raise ValueError("stop-motion demonstrations are made for one-rope recipes")
+    shapes = [doc.initial.kdata] + [st.kdata_after for st in doc.steps if st.kind == "move"]
+    n = max(len(k.components[0].points) for k in shapes)
+
+    def even(k) -> np.ndarray:  # K-data put extra points at crossings: the same n points everywhere
+        P = np.asarray(k.components[0].points, dtype=float)
+        arc = np.asarray(k.components[0].s, dtype=float)
+        t = np.linspace(0.0, arc[-1], n)
+        return np.column_stack([np.interp(t, arc, P[:, i]) for i in range(3)])
+
+    clean = [even(k) for k in shapes for _ in range(hold)]
+    rng = np.random.default_rng(seed)
+    noisy = [f + rng.normal(0.0, noise, f.shape) for f in clean] if noise > 0 else [f.copy() for f in clean]
+    goal = State.parse(doc.final.state)
+    return Demonstration(noisy, clean, [project([f]) for f in clean], goal, doc.components[0].length,
+                         doc.components[0].diameter)
+
+
 def main(argv: list[str] | None = None) -> int:
     from knotlang.cli.common import write_atomic
     from knotlang.learn.formats import FORMATS, write_demo
@@ -163,13 +197,22 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--diameter", type=float, default=0.006, help="rope diameter, metres (0.006)")
     p.add_argument("--seed", type=int, default=0, help="noise seed (0)")
     p.add_argument("--states", action="store_true", help="print the noise-free state sequence to stderr")
+    p.add_argument("--from-ir", action="store_true",
+                   help="a stop-motion demonstration from the recipe's compiled IR (its rope at rest "
+                        "after every move) instead of a follow-the-leader motion")
+    p.add_argument("--for", dest="for_backend", metavar="NAME",
+                   help="with --from-ir: the IR realized as backend NAME does it (from above for scara)")
+    p.add_argument("--hold", type=int, default=8, help="with --from-ir: frames per rest (8)")
     args = p.parse_args(argv)
     fmt = args.format or (Path(args.output).suffix.lstrip(".").lower() if args.output != "-" else "csv")
     if fmt not in FORMATS:
         fmt = "csv"
-    d = demo(args.knot, frames=args.frames, points=args.points, noise=args.noise, length=args.length,
-             diameter=args.diameter, seed=args.seed)
-    write_atomic(args.output, write_demo(d.frames, fmt, args.diameter))
+    if args.from_ir:
+        d = stop_motion(args.knot, backend=args.for_backend, hold=args.hold, noise=args.noise, seed=args.seed)
+    else:
+        d = demo(args.knot, frames=args.frames, points=args.points, noise=args.noise, length=args.length,
+                 diameter=args.diameter, seed=args.seed)
+    write_atomic(args.output, write_demo(d.frames, fmt, d.diameter))
     if args.states:
         for s in d.distinct_states():
             print(s, file=sys.stderr)

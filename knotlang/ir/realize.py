@@ -359,11 +359,26 @@ def _fan_route(fr: "_Frame", origin: np.ndarray, start: np.ndarray, goal: np.nda
     return out
 
 
+#: a step's `at` is kept within this much of the segment, its `angle` within this many degrees:
+#: the value itself first, then its neighbours (a measured or hand-written value is a target
+#: that a slightly different layout may miss by a little, as a loop's `at` and `size` are)
+AT_STEER = 0.05
+ANGLE_STEER = 10.0
+
+
 def _steering(step) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """Positions along the crossed segment and crossing angles (deg) to try: the recipe step's
-    `at` / `angle` when it gives them, else the defaults."""
-    fracs = (step.at,) if step is not None and step.at is not None else _FRACTIONS
-    angles = (math.degrees(step.angle.si),) if step is not None and step.angle is not None else _ANGLES
+    `at` / `angle` and their near neighbours when it gives them, else the defaults."""
+    if step is not None and step.at is not None:
+        a = step.at
+        fracs = tuple(dict.fromkeys(min(1.0, max(0.0, round(a + d * AT_STEER, 6))) for d in (0, -0.5, 0.5, -1, 1)))
+    else:
+        fracs = _FRACTIONS
+    if step is not None and step.angle is not None:
+        g = math.degrees(step.angle.si)
+        angles = tuple(dict.fromkeys(min(179.0, max(1.0, g + d * ANGLE_STEER)) for d in (0, -0.5, 0.5, -1, 1)))
+    else:
+        angles = _ANGLES
     return fracs, angles
 
 
