@@ -277,9 +277,10 @@ def test_deterministic_output(tmp_path):
     assert texts[0] == texts[1]
 
 
-@pytest.mark.xfail(strict=True, reason="the IR takes a step's at/angle/length as the only values to try, on "
-                   "its own layout of the rope (not the demonstration's): measured CO_IV parameters give I100 "
-                   "at step 2; the learned slipknot fails at step 4 even without parameters (issue 10 notes)")
+@pytest.mark.xfail(strict=True, reason="follow-the-leader demonstrations slide their crossings along the rope "
+                   "(measured tails of 1-2 cm, a loop of half the rope), which the IR's own layout cannot match: "
+                   "I100 at the first Cross move; the learned slipknot fails at step 4 even without parameters. "
+                   "Stop-motion demonstrations of the IR round-trip: tests/test_learn_from_ir.py (issue 10 notes)")
 def test_learned_recipes_compile_for_every_backend(tmp_path):
     """Once `knotc compile` lands: every learned recipe compiles for every backend."""
     pytest.importorskip("knotlang.cli.compile_cmd")
