@@ -298,3 +298,12 @@ def test_deterministic_across_hash_seeds():
         outs.add(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                                 text=True, check=True).stdout)
     assert len(outs) == 1
+
+
+def test_merging_a_bend_next_to_a_crossing_keeps_its_arms_in_order():
+    """Found by hypothesis in CI: removing the bend next to a crossing pointed that arm past
+    another arm lying just outside the (empty) triangle, and the drawing turned the crossing."""
+    state = random_move_state([0, 230, 408331527, 656356, 134217727, 6486212])
+    assert state.n_crossings == 10
+    lay = layout(state)
+    assert project(lift(lay)) == state

@@ -54,6 +54,7 @@ CLEARANCE_FLOOR = 1e-3  # closest a node may come to an edge it is not on
 REFRESH_EVERY = 10
 ADAPT_EVERY = 15
 START_TEMPERATURE = 0.3  # largest step at first, shrinking 0.5% a step
+ARM_GAP = np.radians(5.0)  # a merge leaves the arms of a crossing at least this far apart
 
 
 class Relaxation:
@@ -191,13 +192,45 @@ class Relaxation:
         while i < len(p) - 1 and len(p) - 1 > want:
             a, b, c = pos[p[i - 1]], pos[p[i]], pos[p[i + 1]]
             if (np.hypot(*(b - a)) + np.hypot(*(c - b)) < limit
-                    and _triangle_empty(a, b, c, table, p[i - 1:i + 2])):
+                    and _triangle_empty(a, b, c, table, p[i - 1:i + 2])
+                    and self._keeps_arms(p[i - 1], p[i], p[i + 1]) and self._keeps_arms(p[i + 1], p[i], p[i - 1])):
                 _forget(table, p[i])
                 del pos[p[i]], p[i]
                 changed = True
             else:
                 i += 1
         return changed
+
+    def _keeps_arms(self, x: int, old: int, new: int) -> bool:
+        """Does crossing node ``x`` keep the cyclic order of its four arms, each at least
+        :data:`ARM_GAP` from the next, when its arm to ``old`` is pointed at ``new``
+        instead? An empty triangle is not enough next to a crossing: the new arm can
+        swing past (or onto) another arm that lies just outside it, which turns the
+        crossing (found by hypothesis: a 10-crossing state drawn non-planar)."""
+        pm, pos = self.pm, self.pos
+        if pm.kinds[x] != CROSSING:
+            return True
+        arms = []
+        for g in self.segments:
+            q = pm.seg_nodes[g]
+            if q[0] == x:
+                arms.append(q[1])
+            if q[-1] == x:
+                arms.append(q[-2])
+
+        def order(nbs: list[int], to: dict[int, np.ndarray]) -> tuple[list[int], float]:
+            ang = {v: float(np.arctan2(*(to[v] - pos[x])[::-1])) for v in nbs}
+            seq = sorted(nbs, key=lambda v: ang[v])
+            gaps = [(ang[seq[(k + 1) % len(seq)]] - ang[seq[k]]) % (2 * np.pi) for k in range(len(seq))]
+            return seq, min(gaps, default=np.pi)
+
+        before, _ = order(arms, pos)
+        swapped = {**pos, old: pos[new]}
+        after, gap = order(arms, swapped)
+        if gap < ARM_GAP:
+            return False
+        k = before.index(after[0])
+        return before[k:] + before[:k] == after
 
     # -- neighbourhoods and clearance ------------------------------------
     def refresh(self) -> None:
