@@ -18,7 +18,7 @@ from itertools import product
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from knotlang.topology import moves
+from knotlang.topology import State, moves
 from knotlang.topology.diagram import Diagram, flatten, is_realizable, unflatten
 from knotlang.topology.word import Word, canonical, canonical_word, remove_crossings, visit
 from strategies import projected_states
@@ -122,10 +122,10 @@ def ref_crossing(word: Word, movable) -> list[tuple]:
     def bigon(res):
         return any(m[0] == "UO_II" and set(m[1]) == {x, y} for m in ref_uncrossing(res, None, False))
 
-    def regions(g):  # separate parts' outer faces are one region of the table
-        return {dg.region(f) for f in dg.faces_of_segment(g)}
-
-    share = sorted({(a, b) for a in range(total) for b in range(total) if regions(a) & regions(b)})
+    # every pair of segments: the bigon test below is the whole rule (semantics §4: a crossing
+    # move's results are the realizable states its uncrossing move leads back from); a separate
+    # part may lie in any face of another, so there no shared face is needed either
+    share = [(a, b) for a in range(total) for b in range(total)]
     for a, b in share:
         (ca, ia), (cb, ib) = where[a], where[b]
         if not (movable[ca] or movable[cb]):
@@ -261,3 +261,11 @@ def test_inverse_is_the_crossing_move_that_leads_back(state, arrange):
                     and [ids[x] for x in c.crossings] == [inv_ids[x] for x in inv.crossings]:
                 matches.append(c)
         assert matches, (state.text, m)
+
+
+def test_inverse_of_the_uo2_that_frees_a_second_rope():
+    """Found by hypothesis in CI: UO_II removed the last crossings between two ropes, and the
+    CO_II leading back was missing, because a separate rope was taken to lie beside the other
+    part only. The word does not say which face it lies in: any face will do."""
+    state = State.parse("r1: E_l - C1l- - C2l+ - C1u- - C2u+ - C3u- - C4u+ - E_r; r2: E_l - C3l- - C4l+ - E_r")
+    test_inverse_is_the_crossing_move_that_leads_back.hypothesis.inner_test(state, False)

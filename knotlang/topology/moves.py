@@ -458,11 +458,22 @@ def co2(word: Word, movable: Sequence[bool] | None = None) -> Iterator[RawMove]:
         for a in segs:
             for b in segs:
                 pairs.add((a, b))
+    # a separate part may lie in any face of another (the word does not say which): its
+    # segments can be laid across any of the other part's, each layout tried (the UO_II of
+    # every such result leads back here, which is what a crossing move is, semantics §4)
+    part_of = {c: k for k, part in enumerate(dg.parts) for c in part}
+    apart = set()
+    for a in range(n):
+        for b in range(n):
+            if part_of[dg.segment(a).component] != part_of[dg.segment(b).component]:
+                apart.add((a, b))
+    pairs |= apart
+    every = set(product((1, -1), (True, False)))
     for a, b in sorted(pairs):
         ra, rb = dg.segment(a), dg.segment(b)
         if not (movable[ra.component] or movable[rb.component]):
             continue
-        layouts = _finger_layouts(dg, a, b) if a != b else None
+        layouts = (every if (a, b) in apart else _finger_layouts(dg, a, b)) if a != b else None
         for sg in (1, -1):
             if a == b:
                 for lvl, same_order in product((True, False), (True, False)):
