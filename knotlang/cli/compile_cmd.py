@@ -11,11 +11,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import json
 import sys
 
 from .check_cmd import read_bytes
-from .common import pick_recipe, write_atomic
+from .common import emit_json, pick_recipe, write_atomic
 
 IR_FORMATS = ("yaml", "json")
 
@@ -60,8 +59,8 @@ def register(sub) -> None:
 
 def _report(args, ok: bool, diags, path: str, text: str | None) -> None:
     if args.json:
-        sys.stdout.write(json.dumps({"ok": ok, "file": path, "output": args.output if ok else None,
-                                     "diagnostics": [d.to_json() for d in diags]}, ensure_ascii=False) + "\n")
+        emit_json({"ok": ok, "file": path, "output": args.output if ok else None,
+                   "diagnostics": [d.to_json() for d in diags]})
         return
     for d in diags:
         print(d.render(path, text), file=sys.stderr)
@@ -71,8 +70,8 @@ def _usage(message: str, args=None) -> int:
     """A usage error (exit 2): on standard error, and with ``--json`` as the report too."""
     print(f"knotc compile: error: {message}", file=sys.stderr)
     if args is not None and getattr(args, "json", False):
-        sys.stdout.write(json.dumps({"ok": False, "file": args.file, "output": None, "diagnostics": [
-            {"code": "usage", "severity": "error", "message": message}]}, ensure_ascii=False) + "\n")
+        emit_json({"ok": False, "file": args.file, "output": None, "diagnostics": [
+            {"code": "usage", "severity": "error", "message": message}]})
     return 2
 
 

@@ -107,9 +107,7 @@ def cmd_plan(args) -> int:
     if (cap is not None and selection is not None and not selection["realized"] and source.n_crossings == 0
             and args.method == "astar" and res.plans):
         # every minimal plan moves a clamped end: the shortest plans that keep those ends still
-        single = len(target.components) == 1
-        still = frozenset((i, end) for i, c in enumerate(target.components) for end in ("E_l", "E_r")
-                          if c.kind == "rope" and cap.is_fixed(c.name, end, single))
+        still = cap.still_ends(target.components)
         if still:
             kept = make_plans(source, target, arrange=args.arrange, method=args.method,
                               limits=Limits(args.max_states, args.timeout), max_plans=args.plans, still=still)

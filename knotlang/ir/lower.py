@@ -94,9 +94,10 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                                    "of it (the drawing layer), which is not available yet",
                                    recipe.start.span if recipe.start else recipe.span,
                                    hint="start from the unknotted rope: leave out `start`")])
-    points = sum(c.length for c in comps) / options.spacing
+    total_length = sum(c.length for c in comps)
+    points = total_length / options.spacing
     if points > MAX_POINTS:
-        raise LoweringError([_diag(TOO_LONG, f"the ropes and objects are {sum(c.length for c in comps):g} m long: "
+        raise LoweringError([_diag(TOO_LONG, f"the ropes and objects are {total_length:g} m long: "
                                    f"laid out every {options.spacing * 1000:g} mm that is {points:,.0f} points, more "
                                    f"than the {MAX_POINTS:,} the rope model handles",
                                    recipe.span, hint="give the real lengths (`length 0.8 m`); the "
@@ -134,17 +135,15 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
     plans = [(moves, syntax)] + [([st.move for st in alt], [st.step for st in alt]) for alt in checked.alternatives]
     pool = [RECIPE_DRAGS * options.drags]
     for k, (plan_moves, plan_syntax) in enumerate(plans):
-        if pool[0] <= 0:
-            break
+        tell = None
+        if progress is not None:
+            def tell(msg: str, k: int = k) -> None:
+                progress(f"plan {k + 1}/{len(plans)}: {msg}" if len(plans) > 1 else msg)
         for lay0 in starts:
             if pool[0] <= 0:
                 break
             given = min(options.drags, pool[0])  # one search at most options.drags, all of them the pool
             shared = [given]
-            tell = None
-            if progress is not None:
-                def tell(msg: str, k: int = k) -> None:
-                    progress(f"plan {k + 1}/{len(plans)}: {msg}" if len(plans) > 1 else msg)
             try:
                 realized = realize_plan(lay0, plan_moves, plan_syntax, frozenset(fixed_ends), pool=shared,
                                         progress=tell,

@@ -912,7 +912,7 @@ def _loop_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
         level = "over" if first_over == (free == "E_r") else "under"
         # the loop's rope is about 1.5 pi rho + 1.6 rho + 0.035 (see ``length`` below)
         asked = ()
-        if step is not None and getattr(step, "size", None) is not None:
+        if step is not None and step.size is not None:
             asked = (min(0.12, max(0.015, (step.size * fr.shape.lengths[c] - 0.035) / (1.5 * math.pi + 1.6))),)
         for rho in (*asked, 0.04, 0.03, 0.05, 0.022):
             e = 0.035 if rho > 0.025 else 0.025
@@ -1057,7 +1057,7 @@ def _twist_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
         # rope in the curl (a loop 7-10 cm across takes 0.3-0.47 m, and draws the free side in
         # by about two thirds of that: rope the later steps need)
         # the loop (rope between the crossing's visits) is a fixed part of the curl's rope
-        asked = ((step.size * L / _curl_loop_fraction(),) if step is not None and getattr(step, "size", None) is not None
+        asked = ((step.size * L / _curl_loop_fraction(),) if step is not None and step.size is not None
                  else ())
         for length in (*asked, 0.377, 0.471, 0.302):
             m = max(8, int(round(length / h)))
@@ -1386,7 +1386,7 @@ def loop_place(before: Layout, after: Layout, move: Move) -> tuple[float, float]
 
 def loop_as_asked(before: Layout, after: Layout, move: Move, step) -> bool:
     """Does a realized kink honour the step's ``at`` and ``size`` (within the tolerances)?"""
-    if step is None or move.op != "CO_I" or (getattr(step, "at", None) is None and getattr(step, "size", None) is None):
+    if step is None or move.op != "CO_I" or (step.at is None and step.size is None):
         return True
     got = loop_place(before, after, move)
     if got is None:
@@ -1394,7 +1394,7 @@ def loop_as_asked(before: Layout, after: Layout, move: Move, step) -> bool:
     at, size = got
     if step.at is not None and abs(at - step.at) > AT_TOLERANCE:
         return False
-    if getattr(step, "size", None) is not None and abs(size - step.size) > max(SIZE_TOLERANCE * step.size, 0.03):
+    if step.size is not None and abs(size - step.size) > max(SIZE_TOLERANCE * step.size, 0.03):
         return False
     return True
 

@@ -111,6 +111,13 @@ class Capability:
         """Is ``end`` of ``component`` clamped? ``E_r`` alone names the only rope's end."""
         return f"{component}.{end}" in self.fixed_ends or (single and end in self.fixed_ends)
 
+    def still_ends(self, components) -> frozenset[tuple[int, str]]:
+        """The rope ends ``(component index, "E_l"|"E_r")`` of a state's ``components`` that
+        this robot never moves: what a tying plan search must keep still."""
+        single = len(components) == 1
+        return frozenset((i, end) for i, c in enumerate(components) for end in ("E_l", "E_r")
+                         if c.kind == "rope" and self.is_fixed(c.name, end, single))
+
     # -- construction -------------------------------------------------------
     @classmethod
     def preset(cls, name: str) -> "Capability":

@@ -152,13 +152,11 @@ def _plan(out: CheckedRecipe) -> None:
         return
     from .constraints import capability_of
 
-    names = [c.name for c in out.components]
-    still = frozenset((names.index(fx.point.name), fx.point.attr) for fx in r.fixes
-                      if fx.point.attr in ("E_l", "E_r") and fx.point.name in names)
     try:
         res = plan(out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16)
         cap = capability_of(r)
         ranked = select([p.moves for p in res.plans], cap).ranked if res.plans else ()
+        still = cap.still_ends(out.goal.components)
         if not ranked and still and res.plans and out.start.n_crossings == 0:
             # every minimal plan moves a fixed end: the shortest plans that never do (longer)
             res = plan(out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16, still=still)

@@ -419,9 +419,9 @@ def _finger_layouts(dg: Diagram, a: int, b: int) -> set[tuple[int, bool]]:
     first crossing x is positive iff f lies on the left of ``b``; the two
     crossings come in the same order along ``b`` as along ``a`` iff f lies on
     different sides of ``a`` and ``b`` (the finger's sides are non-crossing
-    chords of the disk f). Every layout not listed gives a non-planar map. Two
-    separate parts share the table region around them, which is not a disk:
-    there every layout is tried."""
+    chords of the disk f). Every layout not listed gives a non-planar map. For
+    segments of one connected part only (:func:`co2` tries every layout for two
+    separate parts: one may lie in any face of the other)."""
     out = set()
     la, ra = dg.faces_of_segment(a)
     lb, rb = dg.faces_of_segment(b)
@@ -429,10 +429,6 @@ def _finger_layouts(dg: Diagram, a: int, b: int) -> set[tuple[int, bool]]:
         for fb, side_b in ((lb, 0), (rb, 1)):
             if fa == fb:
                 out.add((1 if side_b == 0 else -1, side_a != side_b))
-            elif dg.region(fa) == dg.region(fb):
-                # separate parts on the table: their shared region is not a disk, the
-                # finger may pass either way round -- no prediction, try every layout
-                out.update(product((1, -1), (True, False)))
     return out
 
 
@@ -461,12 +457,11 @@ def co2(word: Word, movable: Sequence[bool] | None = None) -> Iterator[RawMove]:
     # a separate part may lie in any face of another (the word does not say which): its
     # segments can be laid across any of the other part's, each layout tried (the UO_II of
     # every such result leads back here, which is what a crossing move is, semantics §4)
-    part_of = {c: k for k, part in enumerate(dg.parts) for c in part}
-    apart = set()
-    for a in range(n):
-        for b in range(n):
-            if part_of[dg.segment(a).component] != part_of[dg.segment(b).component]:
-                apart.add((a, b))
+    apart: set[tuple[int, int]] = set()
+    if len(dg.parts) > 1:
+        part_of = {c: k for k, part in enumerate(dg.parts) for c in part}
+        seg_part = [part_of[dg.segment(g).component] for g in range(n)]
+        apart = {(a, b) for a in range(n) for b in range(n) if seg_part[a] != seg_part[b]}
     pairs |= apart
     every = set(product((1, -1), (True, False)))
     for a, b in sorted(pairs):
