@@ -42,8 +42,9 @@ _TOP = ("name", "backend", "description", "kinematics", "joints", "cartesian", "
 class RobotError(DiagnosticError):
     """A robot model file that cannot be used; ``source`` names it, ``text`` is its content."""
 
-    def __init__(self, diagnostics: list[Diagnostic], source: str = "<robot>", text: str | None = None):
-        super().__init__(diagnostics)
+    def __init__(self, diagnostics: list[Diagnostic], source: str = "<robot>", text: str | None = None,
+                 status: int = 1):
+        super().__init__(diagnostics, status)
         self.source = source
         self.text = text
 
@@ -340,10 +341,10 @@ def read_robot(path: str | Path | None, default_file: str) -> RobotModel:
     try:
         text = p.read_text(encoding="utf-8")
     except UnicodeDecodeError:
-        raise RobotError([Diagnostic(BAD_ROBOT, "the robot file is not UTF-8 text")], str(p)) from None
+        raise RobotError([Diagnostic(BAD_ROBOT, "the robot file is not UTF-8 text")], str(p), status=2) from None
     except OSError as exc:
         raise RobotError([Diagnostic(BAD_ROBOT, f"cannot read robot file: {exc.strerror}")],
-                         str(p)) from None
+                         str(p), status=2) from None
     return parse_robot(text, str(p))
 
 

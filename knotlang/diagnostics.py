@@ -53,6 +53,9 @@ class DiagnosticError(Exception):
     """Raised when an input is rejected; carries every diagnostic found."""
 
     diagnostics: list[Diagnostic] = field(default_factory=list)
+    #: exit status for the command line: 1 rejected input, 2 a file that could not be read
+    #: (a usage error, docs/diagnostics.md)
+    status: int = 1
 
     def __str__(self) -> str:
         return "; ".join(f"{d.code}: {d.message} (column {d.column})" for d in self.diagnostics)

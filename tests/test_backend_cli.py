@@ -78,3 +78,18 @@ def test_refusals_and_usage_errors_are_clean(tmp_path, capsys):
     assert main(["compile", str(ROOT / "recipes/overhand.knot"), "--backend", "scara", "--robot", str(bad)]) == 1
     err = capsys.readouterr().err
     assert "bad.yaml:3:1: error[B001]" in err and "Traceback" not in err
+
+
+def test_a_file_named_on_the_command_line_that_cannot_be_read_is_a_usage_error(tmp_path, capsys):
+    """docs/diagnostics.md: 2 for unreadable input, 1 for input read and rejected."""
+    missing = str(tmp_path / "missing.yaml")
+    overhand = str(ROOT / "recipes/overhand.knot")
+    assert main(["compile", overhand, "--backend", "scara", "--robot", missing, "-o", str(tmp_path / "o")]) == 2
+    assert main(["verify", str(tmp_path / "missing.json")]) == 2
+    assert main(["verify", str(tmp_path / "missing.json"), "--json"]) == 2
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("backend: scara\nlinks: [1\n")
+    assert main(["compile", overhand, "--backend", "scara", "--robot", str(bad), "-o", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert "missing.yaml" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()

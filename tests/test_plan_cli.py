@@ -109,7 +109,7 @@ def test_plan_errors(capsys):
     code, out, err = run(capsys, "plan", NOT_A_ROPE)
     assert code == 1 and "error[S007]" in err
     code, out, err = run(capsys, "plan", OVERHAND, "--robot", "no-such-robot")
-    assert code == 1 and "--robot" in err
+    assert code == 2 and "--robot" in err  # a usage error, as for every command
     with pytest.raises(SystemExit) as exc:
         main(["plan", "E_l - E_r", OVERHAND, SLIPKNOT])
     assert exc.value.code == 2
@@ -155,3 +155,12 @@ def test_a_robot_with_a_clamped_end_gets_the_shortest_plan_that_keeps_it_still(t
     assert code == 0 and d["transitions"] == 4 and d["selection"]["still"] == ["r.E_l"]
     assert d["selection"]["minimal_moves"] == 3 and d["selection"]["realized"] > 0
     assert all(s.get("end") != "E_l" for s in d["plan"])
+
+
+def test_a_robot_that_is_neither_preset_nor_file_is_a_usage_error(tmp_path, capsys):
+    code, _, err = run(capsys, "plan", OVERHAND, "--robot", str(tmp_path / "missing.yaml"))
+    assert code == 2 and "neither a preset" in err and "Traceback" not in err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("preset: scara\nhands: many\n")
+    code, _, err = run(capsys, "plan", OVERHAND, "--robot", str(bad))
+    assert code == 1 and str(bad) in err and "Traceback" not in err

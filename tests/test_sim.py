@@ -277,6 +277,8 @@ def test_cli_usage_and_rejections(tmp_path, overhand_ir_file):
     bad.write_text("rope:\n  friction: lots\n")
     r = knotc("simulate", str(overhand_ir_file), "--sim-config", str(bad))
     assert r.returncode == 1 and f"{bad}:2:3: error[M001]: rope.friction must be a number" in r.stderr
+    r = knotc("simulate", str(overhand_ir_file), "--sim-config", str(tmp_path / "missing.yaml"))
+    assert r.returncode == 2 and "cannot read the sim config" in r.stderr  # unreadable: a usage error
     broken = tmp_path / "broken.knot"
     broken.write_text("knot k {\n  rope r length 0.8 m\n  steps { loop q }\n}\n")
     r = knotc("simulate", str(broken))

@@ -76,7 +76,7 @@ def run(args: Any, ir: Any, source: str, text: str | None) -> int:
     except BackendError as exc:
         return _fail(args, exc.diagnostics, "knotc compile", None, 2)
     except RobotError as exc:
-        return _fail(args, exc.diagnostics, exc.source, exc.text)
+        return _fail(args, exc.diagnostics, exc.source, exc.text, exc.status)
     except BackendRefusal as exc:
         return _fail(args, exc.diagnostics, source, text)
     except VerificationFailed as exc:

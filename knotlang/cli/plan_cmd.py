@@ -48,23 +48,25 @@ def _parse(text: str, what: str):
 
 
 def _capability(spec: str):
-    """A preset name or a YAML file; ``(capability, error message)``."""
+    """A preset name or a YAML file; ``(capability, error message, exit status)``: a name
+    that is neither (or a file that cannot be read) is a usage error (2), a file whose
+    content is wrong a rejected input (1)."""
     from pathlib import Path
 
     from ..plan.capability import PRESET_NAMES, Capability, CapabilityError
 
     try:
         if spec in PRESET_NAMES:
-            return Capability.preset(spec), None
+            return Capability.preset(spec), None, 0
         path = Path(spec)
         if not path.is_file():
             return None, (f"--robot: {spec!r} is neither a preset ({', '.join(PRESET_NAMES)}) "
-                          "nor a file")
-        return Capability.from_yaml(path.read_text(encoding="utf-8")), None
+                          "nor a file"), 2
+        return Capability.from_yaml(path.read_text(encoding="utf-8")), None, 0
     except CapabilityError as exc:
-        return None, f"--robot {spec}: {exc}"
+        return None, f"--robot {spec}: {exc}", 1
     except OSError as exc:
-        return None, f"--robot: cannot read {spec}: {exc.strerror or exc}"
+        return None, f"--robot: cannot read {spec}: {exc.strerror or exc}", 2
 
 
 def cmd_plan(args) -> int:
@@ -94,10 +96,10 @@ def cmd_plan(args) -> int:
         return 1
     cap = None
     if not args.no_select:
-        cap, err = _capability(args.robot)
+        cap, err, status = _capability(args.robot)
         if err:
             print(f"knotc plan: {err}", file=sys.stderr)
-            return 1
+            return status
     if args.method == "iterative" and args.arrange:
         args.parser.error("--method iterative uses uncrossing moves only; drop --arrange")
     t0 = time.perf_counter()

@@ -129,7 +129,8 @@ def run(args) -> int:
     try:
         config = load(args.sim_config)
     except ConfigError as exc:
-        return _diags(args, exc.diagnostics, exc.source, exc.text)
+        _diags(args, exc.diagnostics, exc.source, exc.text)
+        return exc.status
     if args.frames:
         from ..sim.frames import prefer_egl
 

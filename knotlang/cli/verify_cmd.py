@@ -17,7 +17,7 @@ def register(sub) -> None:
                     "acceleration and jerk against the limits it carries, continuity, table "
                     "clearance of every point forward kinematics gives, and that the tool is "
                     "within 1 mm of each IR grasp point. Exit 0 if everything holds, 1 if "
-                    "anything fails or the file cannot be read.")
+                    "anything fails, 2 if the file cannot be read.")
     p.add_argument("traj", metavar="TRAJ", help="trajectory file (.json or .csv), '-' for stdin (JSON)")
     p.add_argument("--robot", metavar="FILE",
                    help="check against this robot model's limits and kinematics instead of the "
@@ -26,14 +26,14 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_verify)
 
 
-def _fail(path: str, code: str, message: str, as_json: bool) -> int:
+def _fail(path: str, code: str, message: str, as_json: bool, status: int = 1) -> int:
     from .common import emit_json
 
     if as_json:
         emit_json({"file": path, "ok": False, "errors": [{"code": code, "message": message}]})
     else:
         print(f"{path}: error[{code}]: {message}", file=sys.stderr)
-    return 1
+    return status
 
 
 def cmd_verify(args) -> int:
@@ -47,9 +47,9 @@ def cmd_verify(args) -> int:
     try:
         text = sys.stdin.read() if path == "-" else open(path, encoding="utf-8").read()
     except OSError as exc:
-        return _fail(path, BAD_FILE, f"cannot read: {exc.strerror}", args.json)
+        return _fail(path, BAD_FILE, f"cannot read: {exc.strerror}", args.json, 2)
     except UnicodeDecodeError:
-        return _fail(path, BAD_FILE, "not UTF-8 text", args.json)
+        return _fail(path, BAD_FILE, "not UTF-8 text", args.json, 2)
     try:
         program = read_program("-.json" if path == "-" else path, text)
         backend = get_backend(program.backend)
@@ -73,7 +73,7 @@ def cmd_verify(args) -> int:
             text_of = getattr(exc, "text", None)
             for x in exc.diagnostics:
                 print(x.render(where, text_of), file=sys.stderr)
-        return 1
+        return exc.status
     if args.json:
         emit_json({"file": path, **report.to_json()})
         return 0 if report.ok else 1

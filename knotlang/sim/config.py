@@ -27,8 +27,8 @@ DEFAULTS_FILE = Path(__file__).with_name("rope_6mm.yaml")
 class ConfigError(DiagnosticError):
     """A sim config that cannot be used; ``source``/``text`` locate its diagnostics."""
 
-    def __init__(self, diagnostics: list[Diagnostic], source: str, text: str | None):
-        super().__init__(diagnostics)
+    def __init__(self, diagnostics: list[Diagnostic], source: str, text: str | None, status: int = 1):
+        super().__init__(diagnostics, status)
         self.source, self.text = source, text
 
 
@@ -113,7 +113,7 @@ def load(path: str | Path | None = None) -> SimConfig:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError([Diagnostic(BAD_CONFIG, f"cannot read the sim config: {exc}")],
-                          str(path), None) from None
+                          str(path), None, status=2) from None
     return _parse(text, str(path), base)
 
 
