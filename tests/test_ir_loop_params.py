@@ -59,3 +59,30 @@ def test_loop_too_big_for_the_rope_is_refused_with_the_reason():
         _loop("at 0.5 size 0.95")
     (d,) = e.value.diagnostics
     assert d.code == "I100" and "`size`" in d.message and d.line == 5
+
+
+@pytest.mark.parametrize("front", [False, True])
+def test_a_loop_without_a_size_leaves_room_to_pass_an_end_through(front):
+    """Without `size`, the layouts kept score the loop's opening (Quality.loop, LOOP_ROOM):
+    of the kinks the rope allows, a loop with rope enough for an end to pass is kept
+    before a tighter one that only leaves a longer tail (the moves to come thread it)."""
+    from knotlang.ir.realize import LOOP_ROOM
+
+    ol = _loop("at 0.5", front)
+    assert ol.length * 0.8 >= 0.8 * LOOP_ROOM  # within the kink families' rope steps
+
+
+def test_quality_measures_the_loop_as_the_language_does():
+    """Quality.loop is the rope between the kink's two visits: what `size` means."""
+    from knotlang.ir.layout import Layout
+    from knotlang.ir.realize import loop_place, quality, realize
+    from knotlang.ir.rope_model import straight
+
+    text = RECIPE.format(params="at 0.5")
+    ck = check_text(text, "t.knot").recipes[0]
+    lay = Layout(straight(["r"], ["rope"], [0.8], [0.006], 0.004))
+    move = ck.steps[0].move
+    got = realize(lay, move, ck.steps[0].step, frozenset({(0, "E_l")}))
+    _, size = loop_place(lay, got.after, move)
+    assert quality(got.after).loop == pytest.approx(size * 0.8, abs=1e-9)
+    assert quality(lay).loop == float("inf")  # no loop: nothing to pass through yet

@@ -10,7 +10,9 @@ from importlib import import_module
 COMMANDS = ["state", "check", "fmt", "compile", "ir", "identify", "tighten", "verify", "graph", "plan", "learn", "report", "simulate"]
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line; with ``only``, that command's parser alone (what a run of
+    one command needs: building all of them is a tenth of a small compile's time)."""
     from .. import __version__
 
     parser = argparse.ArgumentParser(
@@ -18,13 +20,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"knotc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMANDS:
+    for name in COMMANDS if only is None else [only]:
         import_module(f".{name}_cmd", __name__).register(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    words = sys.argv[1:] if argv is None else list(argv)
+    # `knotc NAME ...`: only NAME's parser (help, version and mistakes get the full one)
+    parser = build_parser(words[0] if words and words[0] in COMMANDS else None)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)

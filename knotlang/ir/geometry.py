@@ -68,6 +68,7 @@ def _bernstein(n: int, u: np.ndarray) -> np.ndarray:
 
 
 _BASES: dict[tuple[int, int], np.ndarray] = {}
+_FINE = np.linspace(0.0, 1.0, 129)  # the parameters a piece is measured at before resampling
 
 
 def _basis(degree: int, n: int) -> np.ndarray:
@@ -109,6 +110,13 @@ class Piece:
             a, b = self.control
             return a + np.outer(u, b - a)
         return bezier(self.control, u)
+
+    def velocity(self, u: np.ndarray) -> np.ndarray:
+        """First derivative only (what tangents need)."""
+        if self.kind == "line":
+            a, b = self.control
+            return np.tile(b - a, (len(u), 1))
+        return bezier(self.control, u, 1)
 
     def derivatives(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.kind == "line":
@@ -152,8 +160,8 @@ class Path:
         pts, tans, arcs = [], [], []
         base = 0.0
         for k, pc in enumerate(self.pieces):
-            fine = np.linspace(0.0, 1.0, 129)
-            p = pc.points(fine)
+            fine = _FINE
+            p = pc.points(fine) if pc.kind == "line" else _basis(len(pc.control) - 1, 128) @ pc.control
             seg = np.hypot(*np.diff(p, axis=0).T)
             cum = np.concatenate([[0.0], np.cumsum(seg)])
             total = float(cum[-1])
@@ -162,7 +170,7 @@ class Path:
             if k:
                 s = s[1:]
             u = np.interp(s, cum, fine)
-            d1, _ = pc.derivatives(u)
+            d1 = pc.velocity(u)
             speed = np.maximum(np.hypot(d1[:, 0], d1[:, 1]), 1e-300)[:, None]
             pts.append(pc.points(u))
             tans.append(d1 / speed)

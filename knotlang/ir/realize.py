@@ -46,6 +46,9 @@ MIN_SEPARATION = 1.0
 MIN_SPACING = 2.0
 #: smallest angle at which two strands may cross (deg): flatter crossings slip apart
 MIN_ANGLE = 20.0
+#: rope in a loop (m) beyond which a bigger one is no better: about 8 cm across, an opening
+#: a carried end or bight passes through with room (a smaller loop scores less)
+LOOP_ROOM = 0.25
 #: successful candidates compared before the best is kept
 CHOICES = 6
 #: most candidate manipulations dragged for one move
@@ -202,6 +205,8 @@ class Quality:
     angle: float  # smallest crossing angle (deg)
     slack: float  # rope left on the free ends' terminal segments (m), for the moves to come
     end_room: float = math.inf  # least length between a crossing and a rigid object's end (m)
+    loop: float = math.inf  # rope in the smallest loop (a segment from a crossing back to it), m:
+    # the opening the moves to come pass rope through
 
     def acceptable(self, diameter: float) -> bool:
         """``diameter``: the ropes' (the thickest rope's) diameter."""
@@ -211,7 +216,7 @@ class Quality:
     def score(self) -> float:
         return (min(max(self.separation + 0.006, 0.0), 0.03) / 0.03 + min(self.spacing, 0.06) / 0.06
                 + min(self.angle, 60.0) / 60.0 + 2.0 * min(self.slack, 0.25) / 0.25
-                + min(self.end_room, 0.06) / 0.06)
+                + min(self.end_room, 0.06) / 0.06 + min(self.loop, LOOP_ROOM) / LOOP_ROOM)
 
 
 def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Quality:
@@ -264,7 +269,12 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
     for c, vs in enumerate(lay.visit_s):
         if vs and lay.shape.kinds[c] != "rope":
             end_room = min(end_room, min(vs), lay.shape.lengths[c] - max(vs))
-    return Quality(sep, spacing, angle, slack, end_room)
+    loop = math.inf
+    for g in range(dg.n_segments):
+        a, b = dg.endpoints(g)
+        if a is not None and b is not None and a >> 2 == b >> 2 and lay.state.components[dg.segment(g).component].movable:
+            loop = min(loop, lay.span(g).length)
+    return Quality(sep, spacing, angle, slack, end_room, loop)
 
 
 # --------------------------------------------------------------------------
@@ -1345,6 +1355,7 @@ class Tally:
     rear: int = 0  # candidates left out because they pass the carried part under (front only)
     misplaced: int = 0  # loops away from the step's `at` or of another `size`
     end_under: bool = False  # carrying the end was not tried: it would pass under (front only)
+    tip_gap: tuple[float, float] | None = None  # (end's tip to the crossed strand, that strand's rope), m
 
     def reason(self) -> str:
         rear = (f"; {self.rear} more would pass the carried rope under the rope it crosses, which a "
@@ -1353,6 +1364,9 @@ class Tally:
             rear += ("; carrying the end would pass the carried rope under the rope it crosses, which a "
                      "gripper above the table cannot do, and no bight of that strand reaches over the "
                      "end's tip")
+            if self.tip_gap is not None:
+                rear += (f" (the tip lies {self.tip_gap[0]:.2f} m from the strand, which has "
+                         f"{self.tip_gap[1]:.2f} m of rope between its crossings or clamp)")
         why = [f"{n} {what}" for n, what in ((self.taut, "would pull the rope tight against its anchors"),
                                               (self.wrong, "give another crossing state"),
                                               (self.crowded, "lay strands too close or cross them too flat"),
@@ -1432,6 +1446,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         def family(fr_, mv_, st_):
             return _interleave(_strand_candidates(fr_, mv_, st_), _strand_end_candidates(fr_, mv_, st_))
         tally.end_under = True
+        tally.tip_gap = _tip_gap(lay, move)
     fr = _Frame(lay, fixed)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
     batch: list[tuple[float, int, Manipulation, Layout]] = []
@@ -1473,6 +1488,21 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             batch = []
     for _, n, mm, aa in sorted(batch, key=lambda t: (t[0], t[1])):
         yield Realized(mm, lay, aa, n)
+
+
+def _tip_gap(lay: Layout, move: Move) -> tuple[float, float] | None:
+    """For a CO_IV passing an end under a strand: how far the end's tip lies from that
+    strand, and the strand's rope (what a bight laid over the tip has to work with)."""
+    c, end = move.raw.end
+    sp = lay.span(move.raw.segments[0])
+    tip = lay.shape.point(c, lay.shape.lengths[c] if end == "E_r" else 0.0)
+    xy = lay.shape.xy[sp.component]
+    h = lay.shape.spacing(sp.component)
+    lo, hi = int(math.ceil(sp.start / h)), int(math.floor(sp.end / h))
+    if hi < lo:
+        return None
+    gap = float(np.hypot(*(xy[lo:hi + 1] - tip).T).min())
+    return gap, sp.end - sp.start
 
 
 def realize(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]] = frozenset(),
