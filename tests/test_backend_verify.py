@@ -96,3 +96,27 @@ def test_ros_yaml_has_all_three_fields_per_point(tmp_path, program, capsys):
     p = _write(tmp_path, program, "ros")
     assert main(["verify", str(p)]) == 1  # a ROS file carries no limits: said so, no traceback
     assert "carries no limits" in capsys.readouterr().err
+
+
+def _jerk_violations(a1: float) -> int:
+    """One joint whose last interval is 6 microseconds long: the numbers as a hand
+    program's file had them (12 significant digits), at the jerk limit."""
+    import numpy as np
+
+    from knotlang.trajectory.types import JointLimits, JointTrajectory
+    from knotlang.trajectory.verify import Report, check_trajectory
+
+    t = np.array([0.0, 11.7202610945, 11.7222610945, 11.7222673521])
+    a = np.array([[0.0], [-490.22121597], [a1], [0.0]])
+    lim = JointLimits((-10.0, 10.0), 100.0, 1000.0, 244346.095279)
+    tr = JointTrajectory("hand", ("j",), t, np.zeros((4, 1)), np.zeros((4, 1)), a, {"j": lim}, {"j": "rad"})
+    rep = Report()
+    check_trajectory(tr, rep)
+    return rep.counts.get("jerk", 0)
+
+
+def test_jerk_over_a_microsecond_interval_allows_for_the_written_digits():
+    # |0 - a1| / 6.2576e-6 s is 244,346.94 from the written digits, 3.5e-6 over the limit,
+    # while the unrounded program is within it: a file compile verified must verify
+    assert _jerk_violations(-1.52902541165) == 0
+    assert _jerk_violations(-1.52902541165 * 1.001) == 1  # a real excess is still caught

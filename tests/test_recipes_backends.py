@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RECIPES = sorted((ROOT / "recipes").glob("*.knot"))
 BACKENDS = ("scara", "dual-arm", "hand")
 #: (recipe, backend) pairs that compile and verify today (a regression guard)
-COMPILES = {("overhand", "scara"), ("overhand", "dual-arm"), ("overhand", "hand")}
+COMPILES = {("overhand", "scara"), ("overhand", "dual-arm"), ("overhand", "hand"), ("figure-eight", "hand")}
 
 
 _LOWERED: dict = {}

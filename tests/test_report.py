@@ -392,7 +392,7 @@ def test_gallery_and_determinism(tmp_path):
         assert 'href="index.html"' in (site / page).read_text(encoding="utf-8")
     for b in svg_blocks(index):
         ET.fromstring(b)
-    for chip in ("scara: refuses", "hand: refuses", "dual-arm: refuses", "backends: none (no IR)"):
+    for chip in ("scara: refuses", "hand: compiles", "dual-arm: refuses", "backends: none (no IR)"):
         assert chip in index
     first = {n: (site / n).read_bytes() for n in names}
     # again under another hash seed, with two workers, to a fresh directory: the same bytes;

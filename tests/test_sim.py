@@ -292,7 +292,7 @@ def test_backend_that_refuses_is_reported_at_the_step():
     eight = OVERHAND.with_name("figure-eight.knot")
     r = knotc("simulate", str(eight), "--backend", "scara")
     assert r.returncode == 1
-    assert "figure-eight.knot:16:5: error[I100]" in r.stderr and "above the table" in r.stderr
+    assert "figure-eight.knot:17:5: error[I100]" in r.stderr and "above the table" in r.stderr
     assert "Traceback" not in r.stderr
     r = knotc("simulate", str(OVERHAND), "--backend", "no-such-robot")
     assert r.returncode == 2 and "B002" in r.stderr

@@ -6,7 +6,8 @@ anyone with its limits (they travel with every trajectory):
 * **position, velocity, acceleration** of every joint at every point, against
   the limits (relative tolerance :data:`RTOL`);
 * **jerk** as the divided difference of accelerations between consecutive
-  points: the mean jerk over the interval, so it never exceeds the true peak;
+  points: the mean jerk over the interval, so it never exceeds the true peak
+  (the least the written digits allow: a short last interval magnifies their rounding);
 * **Cartesian** tool velocity, acceleration and jerk from forward kinematics,
   as first, second and third divided differences (each is a weighted mean of
   the true derivative, by the Peano kernel theorem, so they are necessary
@@ -37,6 +38,8 @@ if TYPE_CHECKING:
 
 #: relative tolerance on limits (floating point, 12 written digits)
 RTOL = 1e-6
+#: largest relative rounding of a written number (12 significant digits: half a unit in the last)
+ROUNDING = 5e-12
 #: absolute tolerances of continuity checks on top of the analytic bounds
 ATOL_POS = 1e-9
 #: how close forward kinematics must bring the tool to each IR grasp point (m)
@@ -132,14 +135,21 @@ def check_trajectory(tr: JointTrajectory, report: Report) -> None:
                                  f"{name} at {q[i, k]:.6g} {tr.units.get(name, '')}, outside "
                                  f"[{lo:.6g}, {hi:.6g}]"))
         jerk = np.abs(np.diff(a[:, k])) / dt
+        # the least jerk the written numbers allow: times and accelerations are rounded to
+        # 12 significant digits (:data:`ROUNDING`), which over a short last interval (a few microseconds) moves the
+        # divided difference by far more than RTOL
+        da = np.maximum(np.abs(np.diff(a[:, k])) - ROUNDING * (np.abs(a[1:, k]) + np.abs(a[:-1, k])), 0.0)
+        jerk_least = da / (dt + ROUNDING * (np.abs(t[1:]) + np.abs(t[:-1])))
         usage = {}
-        for check, vals, limit, at in (("velocity", np.abs(v[:, k]), lim.velocity, t),
-                                       ("acceleration", np.abs(a[:, k]), lim.acceleration, t),
-                                       ("jerk", jerk, lim.jerk, t[1:])):
+        for check, vals, least, limit, at in (("velocity", np.abs(v[:, k]), None, lim.velocity, t),
+                                              ("acceleration", np.abs(a[:, k]), None, lim.acceleration, t),
+                                              ("jerk", jerk, jerk_least, lim.jerk, t[1:])):
             if len(vals) == 0:
                 continue
             i, worst = _worst(vals, limit)
             usage[check] = worst / limit
+            if least is not None:
+                i, worst = _worst(least, limit)
             if worst > limit * (1 + RTOL):
                 report.add(Violation(check, tr.name, name, float(at[i]), worst, limit,
                                      f"{name} {check} {worst:.6g} exceeds {limit:.6g}"))
