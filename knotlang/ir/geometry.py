@@ -125,12 +125,18 @@ class Piece:
             return d, np.zeros_like(d)
         return bezier(self.control, u, 1), bezier(self.control, u, 2)
 
+    def even_points(self, n: int) -> np.ndarray:
+        """Points at ``n + 1`` even parameters (a Bezier's basis there is cached)."""
+        if self.kind == "line":
+            return self.points(np.linspace(0.0, 1.0, n + 1))
+        return _basis(len(self.control) - 1, n) @ self.control
+
     def length(self, n: int = 64) -> float:
         """Arc length (polygon of ``n`` chords: 1e-4 relative for the shapes used here)."""
         if self.kind == "line":
             a, b = self.control
             return float(np.hypot(*(b - a)))
-        p = _basis(len(self.control) - 1, n) @ self.control
+        p = self.even_points(n)
         return float(np.hypot(*np.diff(p, axis=0).T).sum())
 
 
@@ -161,7 +167,7 @@ class Path:
         base = 0.0
         for k, pc in enumerate(self.pieces):
             fine = _FINE
-            p = pc.points(fine) if pc.kind == "line" else _basis(len(pc.control) - 1, 128) @ pc.control
+            p = pc.even_points(len(fine) - 1)
             seg = np.hypot(*np.diff(p, axis=0).T)
             cum = np.concatenate([[0.0], np.cumsum(seg)])
             total = float(cum[-1])

@@ -270,10 +270,11 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
         if vs and lay.shape.kinds[c] != "rope":
             end_room = min(end_room, min(vs), lay.shape.lengths[c] - max(vs))
     loop = math.inf
-    for g in range(dg.n_segments):
-        a, b = dg.endpoints(g)
-        if a is not None and b is not None and a >> 2 == b >> 2 and lay.state.components[dg.segment(g).component].movable:
-            loop = min(loop, lay.span(g).length)
+    for c in range(len(lay.state.word)):
+        if lay.state.components[c].movable:
+            for seg in lay.state.segments(c):
+                if seg.start is not None and seg.start == seg.end:
+                    loop = min(loop, lay.span(dg.global_index(c, seg.index)).length)
     return Quality(sep, spacing, angle, slack, end_room, loop)
 
 
@@ -415,14 +416,8 @@ def _cross_points(fr: "_Frame", move: Move, xc: int, x0: float, x1: float, fracs
     want = new_sign(move)
     dg = fr.lay.state.diagram
     face = dg.region(dg.end_face(c, end))
-    for f in _nearest(fr, fracs, xc, x0, x1, near):
-        s_x = x0 + f * (x1 - x0)
-        left, right, P, v, room = fr.side_faces(xc, s_x, 0.012)
-        if room < 0.012:
-            continue
-        for side, f_here, f_there in ((1, left, right), (-1, right, left)):
-            if f_here != face:
-                continue
+    for f, s_x, side, f_here, f_there, P, v in _crossing_sides(fr, xc, x0, x1, fracs, near, 0.012):
+        if f_here == face:
             dirs = []
             for ang in angles:
                 a = math.radians(ang)
@@ -433,6 +428,19 @@ def _cross_points(fr: "_Frame", move: Move, xc: int, x0: float, x1: float, fracs
                     dirs.append((ang, u))
             if dirs:
                 yield f, s_x, side, f_there, P, v, dirs
+
+
+def _crossing_sides(fr: "_Frame", xc: int, x0: float, x1: float, fracs, near: np.ndarray, room: float
+                    ) -> Iterator[tuple]:
+    """Points of segment ``(xc, x0, x1)`` with ``room`` about them, nearest ``near`` first, each
+    with both ways across: ``(fraction, s, side, face here, face there, point, tangent)``."""
+    for f in _nearest(fr, fracs, xc, x0, x1, near):
+        s_x = x0 + f * (x1 - x0)
+        left, right, P, v, free = fr.side_faces(xc, s_x, room)
+        if free < room:
+            continue
+        for side, f_here, f_there in ((1, left, right), (-1, right, left)):
+            yield f, s_x, side, f_here, f_there, P, v
 
 
 def _taut_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
@@ -751,14 +759,8 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
             if lo is None and hi is None:
                 continue  # no leg tied down: that strand is carried by its end (another family)
             gpt = X[k]
-            for fb in _nearest(fr, fracs, xc, x0, x1, gpt):
-                s_x = x0 + fb * (x1 - x0)
-                left, right, P, v, room = fr.side_faces(xc, s_x, 0.015)
-                if room < 0.015:
-                    continue
-                for side, f_here, f_there in ((1, left, right), (-1, right, left)):
-                    if f_here not in shared:
-                        continue
+            for fb, s_x, side, f_here, f_there, P, v in _crossing_sides(fr, xc, x0, x1, fracs, gpt, 0.015):
+                if f_here in shared:
                     for ang in (90.0, 65.0, 115.0, 45.0, 135.0):
                         u = math.cos(math.radians(ang)) * v - side * math.sin(math.radians(ang)) * _perp(v)
                         for d in (0.03, 0.05, 0.08):
