@@ -197,3 +197,12 @@ def test_other_versions_are_refused():
 def test_not_yaml_is_a_located_read_error():
     _, diags = validate_text("steps: [1, 2\nversion: 1\n")
     assert diags[0].code == "I001" and diags[0].line == 2
+
+
+def test_a_direction_just_below_a_full_turn_is_written_as_zero():
+    # a bearing a hair under 360 deg rounds to 0, inside the schema's [0, 360)
+    from knotlang.ir.schema import bearing
+
+    assert bearing(-1e-9) == 0.0 and bearing(359.9999999) == 0.0 and bearing(360.0) == 0.0
+    assert bearing(-90.0) == 270.0 and bearing(450.0) == 90.0
+    assert all(0.0 <= bearing(x) < 360.0 for x in (-1e-12, 1e-12, 359.99999, 719.999999, -359.9999999))

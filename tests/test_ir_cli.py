@@ -137,3 +137,15 @@ def test_compile_from_stdin():
                        capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["recipe"]["file"] == "<stdin>"
+
+
+def test_compile_does_not_write_ir_its_own_validator_rejects(capsys, tmp_path, monkeypatch):
+    # a compiler bug (IR the validator rejects) is reported, located on the recipe, not written
+    from knotlang.diagnostics import Diagnostic
+    from knotlang.ir import validate as V
+
+    monkeypatch.setattr(V, "validate", lambda data, deep=True: [Diagnostic("I002", "steps[0].x: bad")])
+    out = tmp_path / "o.yaml"
+    code, _, err = run(capsys, "compile", OVERHAND, "-o", str(out))
+    assert code == 1 and not out.exists()
+    assert "error[I199]" in err and "steps[0].x: bad" in err and "Traceback" not in err

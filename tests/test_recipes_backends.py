@@ -16,7 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RECIPES = sorted((ROOT / "recipes").glob("*.knot"))
 BACKENDS = ("scara", "dual-arm", "hand")
 #: (recipe, backend) pairs that compile and verify today (a regression guard)
-COMPILES = {("overhand", "scara"), ("overhand", "dual-arm"), ("overhand", "hand"), ("figure-eight", "hand")}
+COMPILES = {("overhand", "scara"), ("overhand", "dual-arm"), ("overhand", "hand"), ("figure-eight", "hand"),
+            ("half-hitch", "hand")}
 
 
 _LOWERED: dict = {}
@@ -69,3 +70,16 @@ def test_recipe_compiles_or_is_refused_with_its_reason(path, backend):
         return
     assert result.report.ok
     assert must, f"{path.stem} now compiles for {backend}: add it to COMPILES"
+
+
+def test_a_robot_above_the_table_says_it_cannot_pass_an_end_under_a_rod():
+    # the half hitch starts with the end under the rod: the refusal names the rod as what the
+    # gripper cannot pass under (not a strand that might be laid over the end instead)
+    path = ROOT / "recipes" / "half-hitch.knot"
+    text = path.read_text(encoding="utf-8")
+    (checked,) = check_text(text, path.name).recipes
+    with pytest.raises(LoweringError) as e:
+        lower(checked, path.name, text, Options(front=get_backend("scara").front_skills))
+    (d,) = e.value.diagnostics
+    assert d.code == "I100" and d.message.startswith("step 1 ")
+    assert "under `rod`, a rigid object" in d.message and "bight" not in d.message

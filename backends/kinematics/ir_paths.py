@@ -93,8 +93,8 @@ def joins(step) -> tuple[tuple[float, ...], ...]:
 def moves(doc) -> list:
     """The topology move of every move step, rebuilt from the IR's states (for plan selection).
 
-    Each is the one move of ``state_before`` with the step's operation, places
-    and side whose result is ``state_after``.
+    Each is the one move of ``state_before`` with the step's operation, places,
+    side and end whose result is ``state_after``.
     """
     from ...topology.state import Component
 
@@ -108,7 +108,9 @@ def moves(doc) -> list:
         found = None
         for m in before.moves(uncrossing=True, arrange=True, crossing=True):
             if (m.op == st.move.op and list(m.segments) == list(st.move.segments)
-                    and m.over == st.move.over and m.result.word == after.word):
+                    and m.over == st.move.over and m.result.word == after.word
+                    # which end moved: both ends passed under a lone rod give the same state
+                    and (st.move.end is None or (m.end is not None and st.move.end.endswith(m.end[1])))):
                 found = m
                 break
         if found is None:

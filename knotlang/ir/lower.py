@@ -31,6 +31,7 @@ FIXED_END_MOVED = "I101"
 NO_LAYOUT = "I102"
 BAD_TIGHTEN = "I103"
 TOO_LONG = "I104"
+SELF_CHECK = "I199"
 
 #: most rope-model points for all components together (5 mm apart: 500 m of rope)
 MAX_POINTS = 100_000
@@ -198,12 +199,26 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
     if recipe.tighten is not None:
         notes.append("tightening is not simulated: its K-data are those of the last move")
     closure = recipe.closure.over if recipe.closure else None
-    return S.Document(
+    doc = S.Document(
         S.FORMAT, S.VERSION, S.Recipe(recipe.name, recipe.title, file, closure),
         {"length": "m", "angle": "deg", "mass": "kg"}, table, S.rnd(lift),
         [S.Component(c.name, c.kind, S.rnd(c.length), S.rnd(c.diameter)) for c in comps],
         fixed + weighted + [f for f in _held(recipe)],
         S.Stage(start.text, list(start.labels), kdata(lay0, start)), steps, final, notes)
+    _self_check(doc, recipe)
+    return doc
+
+
+def _self_check(doc: S.Document, recipe) -> None:
+    """Run the validator ``knotc ir check`` and the backends use on what was just built: a
+    document it rejects is a compiler bug, reported instead of written. (Shallow: the move
+    realizations were already checked against their states by projection.)"""
+    from .validate import validate
+
+    bad = validate(S.to_data(doc), deep=False)
+    if bad:
+        raise LoweringError([_diag(SELF_CHECK, "the IR built for this recipe fails its own validation (a "
+                                   f"compiler bug, please report it): {bad[0].message}", recipe.span)])
 
 
 @dataclass(frozen=True)
@@ -269,7 +284,7 @@ def _table(comps: Sequence[_Comp], lift: float) -> S.Table:
 # --------------------------------------------------------------------------
 
 def _theta(v: np.ndarray) -> float:
-    return S.ang(math.degrees(math.atan2(float(v[1]), float(v[0]))) % 360.0)
+    return S.bearing(math.degrees(math.atan2(float(v[1]), float(v[0]))))
 
 
 def _seg_of(lay: Layout, state: State, c: int, s: float) -> tuple[str, float]:
@@ -351,7 +366,7 @@ def _object_level(r: Realized, mv: TMove, L: float) -> S.ObjectLevel:
         t_m = after.shape.tangent(mover[0][0], mover[0][1])
         if mv.op == "CO_IV" and raw.end[1] == "E_l":
             t_m = -t_m  # the end's direction: towards the end
-        argument = S.ang(math.degrees(math.atan2(t_o[0] * t_m[1] - t_o[1] * t_m[0], float(t_o @ t_m))) % 360.0)
+        argument = S.bearing(math.degrees(math.atan2(t_o[0] * t_m[1] - t_o[1] * t_m[0], float(t_o @ t_m))))
     dg = res.diagram
     if mv.op == "CO_IV":
         c, end = raw.end

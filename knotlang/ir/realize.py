@@ -296,7 +296,7 @@ def _depths(fr: "_Frame", P: np.ndarray, u: np.ndarray, tail: float, target: tup
     free = float(fr.lay.ray_reach(P + 0.002 * u, np.array([math.atan2(u[1], u[0])]),
                                   (c, s - 0.02, s + 0.02))[0])
     room = min(free, 1.0) - tail - 0.015
-    out = [d for d in (0.8 * room, 0.5 * room) if 0.06 < d <= 0.3]
+    out = [d for d in sorted({min(0.8 * room, 0.3), min(0.5 * room, 0.15)}, reverse=True) if d > 0.06]
     out += [d for d in _DEPTHS if d < room and all(abs(d - q) > 0.01 for q in out)]
     return out
 
@@ -393,6 +393,14 @@ def _steering(step) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return fracs, angles
 
 
+def _wanted_length(step, rope: float) -> float | None:
+    """The recipe's ``length`` of the new terminal segment in metres (a bare number is a
+    fraction of the ``rope``), or ``None`` when the step leaves it to the compiler."""
+    if step is None or step.length is None:
+        return None
+    return step.length.si if step.length.unit else step.length.si * rope
+
+
 def _carried_span(fr: "_Frame", c: int, end: str, pin: int | None, base) -> tuple[int, float, float]:
     """The rope a carried end moves (left out of the hit tests): beyond its pin, or, when it
     draws rope through its last crossing (``base``), everything past the crossing before that."""
@@ -464,6 +472,7 @@ def _taut_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     h = fr.h(c)
     L = fr.shape.lengths[c]
     fracs, angles = _steering(step)
+    wanted = _wanted_length(step, L)
     rays = np.radians(np.arange(0.0, 360.0, 15.0))
     t0, t1 = fr.interval(g_t)[1:]
     holds = [q for q in (0.3, 0.2) if (t1 - t0) > q + 0.12
@@ -501,7 +510,8 @@ def _taut_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
         gpt = fr.shape.xy[c][k]
         for f, s_x, side, f_there, P, v, dirs in _cross_points(fr, move, xc, x0, x1, fracs, angles, gpt):
             for ang, u in dirs:
-                for d in _depths(fr, P, u, tail, (xc, s_x))[:3]:
+                depths = (max(0.01, wanted - tail),) if wanted is not None else _depths(fr, P, u, tail, (xc, s_x))[:3]
+                for d in depths:
                     dest = P + d * u
                     if fr.lay.region_at(dest) != f_there:
                         continue
@@ -629,10 +639,7 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
             if (t1 - t0) > q + 0.12 and not (xc == c and x0 - 0.02 < s_h < x1 + 0.02):
                 holds_for[-q] = (fr.shape.vertex(c, s_h), x0, x1)
     fracs, angles = _steering(step)
-    if step is not None and step.length is not None:
-        wanted = step.length.si if step.length.unit else step.length.si * L
-    else:
-        wanted = None
+    wanted = _wanted_length(step, L)
     for depth, tail, hq in ((dp, tl, q) for dp in (1, 0) for tl in _TAILS for q in holds_for):
         hold, x0, x1 = holds_for[hq]
         if own and depth != 1:
@@ -1358,11 +1365,15 @@ class Tally:
     misplaced: int = 0  # loops away from the step's `at` or of another `size`
     end_under: bool = False  # carrying the end was not tried: it would pass under (front only)
     tip_gap: tuple[float, float] | None = None  # (end's tip to the crossed strand, that strand's rope), m
+    rigid: str | None = None  # the name of the rigid object the end would pass under, if one
 
     def reason(self) -> str:
         rear = (f"; {self.rear} more would pass the carried rope under the rope it crosses, which a "
                 "gripper above the table cannot do") if self.rear else ""
-        if self.end_under:
+        if self.end_under and self.rigid is not None:
+            rear += (f"; carrying the end would pass it under `{self.rigid}`, a rigid object: a gripper above "
+                     "the table cannot do that, and the object never moves to be laid over the end")
+        elif self.end_under:
             rear += ("; carrying the end would pass the carried rope under the rope it crosses, which a "
                      "gripper above the table cannot do, and no bight of that strand reaches over the "
                      "end's tip")
@@ -1448,7 +1459,11 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         def family(fr_, mv_, st_):
             return _interleave(_strand_candidates(fr_, mv_, st_), _strand_end_candidates(fr_, mv_, st_))
         tally.end_under = True
-        tally.tip_gap = _tip_gap(lay, move)
+        crossed = lay.span(move.raw.segments[0]).component
+        if lay.shape.kinds[crossed] != "rope":
+            tally.rigid = lay.shape.names[crossed]
+        else:
+            tally.tip_gap = _tip_gap(lay, move)
     fr = _Frame(lay, fixed)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
     batch: list[tuple[float, int, Manipulation, Layout]] = []

@@ -45,6 +45,13 @@ def ang(x: float) -> float:
     return rnd(x, ANGLE_DECIMALS)
 
 
+def bearing(deg: float) -> float:
+    """An angle in [0, 360) as written: a direction a hair below 360 deg rounds to 0, not to
+    360 (which the validator rightly rejects)."""
+    v = ang(deg % 360.0)
+    return 0.0 if v >= 360.0 else v
+
+
 # --------------------------------------------------------------------------
 # the document
 # --------------------------------------------------------------------------
