@@ -384,9 +384,18 @@ def test_real_ir_steps_give_verified_two_arm_trajectories(overhand_ir):
     assert meta["plan"]["n_t"] == 3
 
 
+def _free_overhand() -> str:
+    """The overhand with both ends free, its loop made a little right of the rope's middle: the knot
+    then lies where both arms reach its ends (tied left of the middle, the right arm cannot reach the
+    pull, which the backend refuses, B011)."""
+    text = (RECIPES / "overhand.knot").read_text(encoding="utf-8")
+    assert "  fix r.E_l clamp\n" in text and "loop r at 0.5 " in text
+    return text.replace("  fix r.E_l clamp\n", "").replace("loop r at 0.5 ", "loop r at 0.6 ")
+
+
 def test_tightening_with_both_hands_on_a_real_knot():
     """Both ends free: the two pulls of `tighten pull r.E_l, r.E_r` run at once, one per arm."""
-    text = (RECIPES / "overhand.knot").read_text(encoding="utf-8").replace("  fix r.E_l clamp\n", "")
+    text = _free_overhand()
     doc = _ir(text)
     tasks, meta = BACKEND.tasks_from_ir(doc)
     pull = tasks[-1]
@@ -428,8 +437,7 @@ def test_output_does_not_depend_on_the_hash_seed(tmp_path):
         "assert verify(prog, b).ok\n"
         "write_program(prog, sys.argv[2])\n")
     src = tmp_path / "o.knot"
-    src.write_text((RECIPES / "overhand.knot").read_text(encoding="utf-8").replace("  fix r.E_l clamp\n", ""),
-                   encoding="utf-8")
+    src.write_text(_free_overhand(), encoding="utf-8")
     outs = []
     for seed in ("1", "2"):
         out = tmp_path / f"o{seed}.json"

@@ -23,7 +23,7 @@ from . import schema as S
 from .geometry import LIFT_HEIGHT, kpo_cubic
 from .kdata import kdata, point_at
 from .layout import Layout
-from .realize import TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
+from .realize import CARRY_REACH, TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
 from .rope_model import SPACING, straight
 
 NOT_REALIZABLE = "I100"
@@ -140,7 +140,8 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
         if progress is not None:
             def tell(msg: str, k: int = k) -> None:
                 progress(f"plan {k + 1}/{len(plans)}: {msg}" if len(plans) > 1 else msg)
-        for lay0 in starts:
+        # each start layout with short carries, then with long ones (realize.CARRY_REACH)
+        for reach, lay0 in ((r, lay) for r in CARRY_REACH for lay in starts):
             if pool[0] <= 0:
                 break
             given = min(options.drags, pool[0])  # one search at most options.drags, all of them the pool
@@ -150,7 +151,7 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                                         progress=tell,
                                         finish=lambda lay: _short_end(lay, fixed_ends, names),
                                         front=[(node.skill if node else skill_of(None, mv.op)) in options.front
-                                               for node, mv in zip(plan_syntax, plan_moves)])
+                                               for node, mv in zip(plan_syntax, plan_moves)], reach=reach)
                 break
             except PlanNotRealizable as e:  # report the plan and start that got furthest
                 if failed is None or e.index > failed.index:
@@ -362,8 +363,8 @@ def _object_level(r: Realized, mv: TMove, L: float) -> S.ObjectLevel:
     if on_x and span.length > 0:
         position = min(1.0, max(0.0, (on_x[0][1] - span.start) / span.length))
     if on_x and mover:
-        t_o = after.shape.tangent(on_x[0][0], on_x[0][1])
-        t_m = after.shape.tangent(mover[0][0], mover[0][1])
+        t_o = after.shape.heading(on_x[0][0], on_x[0][1])
+        t_m = after.shape.heading(mover[0][0], mover[0][1])
         if mv.op == "CO_IV" and raw.end[1] == "E_l":
             t_m = -t_m  # the end's direction: towards the end
         argument = S.bearing(math.degrees(math.atan2(t_o[0] * t_m[1] - t_o[1] * t_m[0], float(t_o @ t_m))))

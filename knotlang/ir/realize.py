@@ -55,6 +55,10 @@ CHOICES = 6
 BUDGET = 400
 #: most drags for a whole plan (its backtracking included)
 TOTAL = 1500
+#: how far past its cross point an end may be carried into open room (m): short, KPO-like carries
+#: first; the longer reach is the search's second try, for knots whose later tucks need the rope
+#: that a short carry leaves in the standing part
+CARRY_REACH = (0.3, 0.45)
 #: most candidates looked at for one move
 GENERATED = 2500
 
@@ -135,10 +139,11 @@ def new_sign(move: Move) -> int:
 class _Frame:
     """A layout plus the fixed ends, answering anchor and side questions."""
 
-    def __init__(self, layout: Layout, fixed: frozenset[tuple[int, str]]):
+    def __init__(self, layout: Layout, fixed: frozenset[tuple[int, str]], reach: float = CARRY_REACH[0]):
         self.lay = layout
         self.shape = layout.shape
         self.fixed = fixed
+        self.reach = reach  # how far past the cross point an end may be carried into open room
 
     def h(self, c: int) -> float:
         return self.shape.spacing(c)
@@ -296,7 +301,7 @@ def _depths(fr: "_Frame", P: np.ndarray, u: np.ndarray, tail: float, target: tup
     free = float(fr.lay.ray_reach(P + 0.002 * u, np.array([math.atan2(u[1], u[0])]),
                                   (c, s - 0.02, s + 0.02))[0])
     room = min(free, 1.0) - tail - 0.015
-    out = [d for d in sorted({min(0.8 * room, 0.3), min(0.5 * room, 0.15)}, reverse=True) if d > 0.06]
+    out = [d for d in sorted({min(0.8 * room, fr.reach), min(0.5 * room, 0.15)}, reverse=True) if d > 0.06]
     out += [d for d in _DEPTHS if d < room and all(abs(d - q) > 0.01 for q in out)]
     return out
 
@@ -1441,7 +1446,8 @@ def _check(lay: Layout, move: Move, fixed: frozenset[tuple[int, str]]):
 
 def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]] = frozenset(),
                  budget: int = BUDGET, tally: Tally | None = None,
-                 pool: list[int] | None = None, front: bool = False) -> Iterator[Realized]:
+                 pool: list[int] | None = None, front: bool = False,
+                 reach: float = CARRY_REACH[0]) -> Iterator[Realized]:
     """Every candidate manipulation whose dragged rope projects to ``move.result`` and
     whose layout is acceptable, in batches of :data:`CHOICES`, best first in a batch.
 
@@ -1450,7 +1456,8 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
     ``(component, "E_l"|"E_r")``. ``tally`` counts what was tried; ``pool``, a
     one-item list, is a budget of drags shared with other searches (decremented).
     ``front``: only manipulations whose carried part passes *over* what it crosses
-    (a gripper above the table: Wakamatsu's front approach).
+    (a gripper above the table: Wakamatsu's front approach). ``reach``: see
+    :data:`CARRY_REACH`.
     """
     family = _check(lay, move, fixed)
     tally = tally if tally is not None else Tally()
@@ -1464,7 +1471,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             tally.rigid = lay.shape.names[crossed]
         else:
             tally.tip_gap = _tip_gap(lay, move)
-    fr = _Frame(lay, fixed)
+    fr = _Frame(lay, fixed, reach)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
     batch: list[tuple[float, int, Manipulation, Layout]] = []
     for m in _guarded(family(fr, move, step)):
@@ -1545,7 +1552,8 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
                  budget: int = BUDGET, nodes: int = 24, total: int = TOTAL,
                  finish: Callable[[Layout], str | None] | None = None,
                  front: Sequence[bool] | None = None, pool: list[int] | None = None,
-                 progress: Callable[[str], None] | None = None) -> list[Realized]:
+                 progress: Callable[[str], None] | None = None,
+                 reach: float = CARRY_REACH[0]) -> list[Realized]:
     """Realize every move in turn, each from the layout the previous one left.
 
     A step that cannot be realized sends the search back to try another layout of
@@ -1555,7 +1563,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
     ``None``): a rejected one sends the search back the same way. ``front[i]``:
     step ``i`` must be done from the front (see :func:`realizations`). ``pool``: a one-item
     list of drags left, shared with other searches (``total`` when not given); ``progress``
-    hears which step is being tried. Raises
+    hears which step is being tried; ``reach``: see :data:`CARRY_REACH`. Raises
     :class:`PlanNotRealizable` naming the furthest step that failed and why.
     """
     steps = list(steps) if steps is not None else [None] * len(moves)
@@ -1581,7 +1589,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
         found = False
         try:
             for n, r in enumerate(realizations(here, moves[i], steps[i], fixed, budget, tally, pool,
-                                               front[i])):
+                                               front[i], reach)):
                 found = True
                 left[0] -= 1
                 rest = go(i + 1, r.after)

@@ -127,6 +127,16 @@ class RopeShape:
                     return d / ln
         raise ValueError("degenerate rope")
 
+    def heading(self, c: int, s: float) -> np.ndarray:
+        """Unit direction of the rope (towards ``E_r``) across arc length ``s``: the chord from one
+        spacing before to one after. Unlike :meth:`tangent` (one link's direction) it is not
+        thrown by a corner of the polyline at ``s``, where a carried end's rigid tail meets the
+        rope laid along the trail."""
+        h, L = self.spacing(c), self.lengths[c]
+        d = self.point(c, min(L, s + h)) - self.point(c, max(0.0, s - h))
+        ln = float(np.hypot(*d))
+        return d / ln if ln > 1e-9 else self.tangent(c, s)
+
     def with_xy(self, c: int, xy: np.ndarray, upper: dict[EdgePair, Edge]) -> "RopeShape":
         new = list(self.xy)
         new[c] = xy

@@ -261,6 +261,12 @@ def measure(move: Move, final: State, frames: Sequence[Observation], diameter: f
     return out
 
 
+#: the chords that measure a crossing's argument reach this many rope diameters either side of it:
+#: a wider window bends with the rope (on the shipped recipes' demonstrations with 0.5 mm of noise the
+#: error is at most 6 deg at 1 diameter, 10 at 2, 16 at 3)
+ANGLE_SPAN = 1.0
+
+
 def _measure_one(move: Move, geo: _Geometry, d: float) -> dict:
     import numpy as np
 
@@ -276,8 +282,8 @@ def _measure_one(move: Move, geo: _Geometry, d: float) -> dict:
         out: dict = {"terminal": end, "segment": seg_name(g), "direction": "over" if over else "under",
                      "position": _fraction(s_x, a, b), "argument": None, "length": None}
         if s_end is not None and s_x is not None:
-            v = geo.obs.direction(s_x, 2 * d)
-            u = geo.obs.direction(s_end, 2 * d) * (1.0 if end == "E_r" else -1.0)
+            v = geo.obs.direction(s_x, ANGLE_SPAN * d)
+            u = geo.obs.direction(s_end, ANGLE_SPAN * d) * (1.0 if end == "E_r" else -1.0)
             out["argument"] = math.degrees(math.acos(float(np.clip(v @ u, -1.0, 1.0))))
             L = geo.obs.length
             out["length"] = (L - s_end) / L if end == "E_r" else s_end / L
