@@ -64,25 +64,13 @@ def _refuse(step, message: str, code: str = REFUSED, hint: str | None = None) ->
 # --------------------------------------------------------------------------
 
 def _topology_move(doc, step):
-    """The ``knotlang.topology`` move of an IR step (found among the source state's moves)."""
-    from ..topology import Component, State
+    """The ``knotlang.topology`` move of an IR step, or a refusal (the IR is inconsistent)."""
+    from .kinematics.ir_paths import step_move
 
-    kinds = {c.name: ("rope" if c.kind == "rope" else "object") for c in doc.components}
-    st = State.parse(step.state_before)
-    if any(kinds.get(c.name, "rope") != c.kind for c in st.components):
-        st = State(st.word, [Component(c.name, kinds.get(c.name, "rope")) for c in st.components],
-                   {i + 1: lab for i, lab in enumerate(st.labels)})
-    want = State.parse(step.state_after)
-    mv = step.move
-    for m in st.moves(uncrossing=True, arrange=True, crossing=True):
-        if m.op != mv.op or list(m.segments) != list(mv.segments) or m.result != want:
-            continue
-        if mv.end is not None and (m.end is None or not mv.end.endswith(m.end[1])):
-            continue
-        if mv.over is not None and m.over is not None and bool(m.over) != bool(mv.over):
-            continue
-        return m
-    raise _refuse(step, f"the IR's move ({mv.text}) is not a move of its state_before", BAD_INPUT)
+    m = step_move(doc, step)
+    if m is None:
+        raise _refuse(step, f"the IR's move ({step.move.text}) is not a move of its state_before", BAD_INPUT)
+    return m
 
 
 def _capability(doc):

@@ -91,33 +91,50 @@ def joins(step) -> tuple[tuple[float, ...], ...]:
 
 
 def moves(doc) -> list:
-    """The topology move of every move step, rebuilt from the IR's states (for plan selection).
-
-    Each is the one move of ``state_before`` with the step's operation, places,
-    side and end whose result is ``state_after``.
-    """
-    from ...topology.state import Component
-
-    comps = [Component(c.name, "rope" if c.kind == "rope" else "object") for c in doc.components]
+    """The topology move of every move step, rebuilt from the IR's states (for plan selection);
+    raises ``ValueError`` naming a step whose move is not one of its ``state_before``."""
     out = []
     for st in doc.steps:
         if st.kind != "move":
             continue
-        before = _state(st.state_before, st.labels_before, comps)
-        after = _state(st.state_after, st.labels_after, comps)
-        found = None
-        for m in before.moves(uncrossing=True, arrange=True, crossing=True):
-            if (m.op == st.move.op and list(m.segments) == list(st.move.segments)
-                    and m.over == st.move.over and m.result.word == after.word
-                    # which end moved: both ends passed under a lone rod give the same state
-                    and (st.move.end is None or (m.end is not None and st.move.end.endswith(m.end[1])))):
-                found = m
-                break
+        found = step_move(doc, st)
         if found is None:
             raise ValueError(f"IR step {st.index}: no {st.move.op} of {st.state_before} gives "
                              f"{st.state_after}")
         out.append(found)
     return out
+
+
+def step_move(doc, st) -> Any:
+    """The one move of ``st.state_before`` with the step's operation, segments, side and end
+    whose result is ``st.state_after`` (``None`` if there is none).
+
+    The source state's moves are scanned in their order (``State.moves``), but only the family
+    of the step's operation (crossing moves, CO_*, are listed apart from the others), and only
+    those with its operation and segments are made into states: building every result is most
+    of the work. The end matters: both ends passed under a lone rod give one state.
+    """
+    from ...topology.moves import all_moves
+    from ...topology.state import Component
+
+    comps = [Component(c.name, "rope" if c.kind == "rope" else "object") for c in doc.components]
+    before = _state(st.state_before, st.labels_before, comps)
+    after = _state(st.state_after, st.labels_after, comps)
+    mv = st.move
+    crossing = mv.op.startswith("CO")
+    for raw in all_moves(before.word, before.movable, uncrossing=not crossing, arrange=not crossing,
+                         crossing=crossing):
+        if raw.op != mv.op or [before.segment_name(g) for g in raw.segments] != list(mv.segments):
+            continue
+        m = before.apply(raw)
+        if m.result.word != after.word:
+            continue
+        if mv.end is not None and (m.end is None or not mv.end.endswith(m.end[1])):
+            continue
+        if mv.over is not None and m.over is not None and bool(m.over) != bool(mv.over):
+            continue
+        return m
+    return None
 
 
 def _state(text: str, labels: Sequence[str], comps) -> Any:

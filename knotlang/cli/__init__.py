@@ -43,5 +43,25 @@ def main(argv: list[str] | None = None) -> int:
         return 70
 
 
+#: allocations between two young-generation collections of the cyclic garbage collector in a
+#: ``knotc`` process (Python's default: 700). A command allocates millions of short-lived objects
+#: (crossing states, IR records, numpy views) that reference counting frees; at 700 a small compile
+#: ran 124 collections (about 25 ms, a twentieth of it) that found almost nothing. Cycles are still
+#: collected, only in larger batches.
+GC_YOUNG_THRESHOLD = 100_000
+
+
 def run() -> None:
-    sys.exit(main())
+    """The ``knotc`` console script: the whole process is one command.
+
+    When the command is done, the objects still alive are frozen (``gc.freeze``): the
+    collection Python runs while it shuts down then skips them instead of tracing every
+    one (40 ms of a small compile's exit, for nothing: the process is ending). Exit
+    handlers, flushing and module cleanup are unchanged.
+    """
+    import gc
+
+    gc.set_threshold(GC_YOUNG_THRESHOLD)  # the older generations keep their thresholds
+    status = main()
+    gc.freeze()
+    sys.exit(status)

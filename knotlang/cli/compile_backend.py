@@ -9,7 +9,10 @@ wires two calls.
 from __future__ import annotations
 
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ..backends.base import Backend
 
 FORMAT_CHOICES = ("json", "ros", "csv")
 
@@ -47,23 +50,34 @@ def _fail(args, diags, source: str, text: str | None, code: int = 1) -> int:
     return code
 
 
-def front_skills(name: str) -> frozenset[str]:
-    """The skills backend ``name`` does from above the table (the IR is realized so);
-    an unknown backend gets the default, and :func:`run` reports it."""
+def load(name: str) -> "Backend | None":
+    """The backend called ``name``, or None when none loads (:func:`run` reports that, B002).
+
+    ``knotc compile`` looks its backend up once and hands it to :func:`run`:
+    each lookup scans the installed packages' entry points.
+    """
     from ..backends.base import BackendError, get_backend
-    from ..ir.lower import Options
 
     try:
-        return get_backend(name).front_skills
+        return get_backend(name)
     except BackendError:
-        return Options().front
+        return None
 
 
-def run(args: Any, ir: Any, source: str, text: str | None) -> int:
+def front_skills(name: str, backend: "Backend | None" = None) -> frozenset[str]:
+    """The skills backend ``name`` (or ``backend``, already loaded) does from above the table
+    (the IR is realized so); an unknown backend gets the default, and :func:`run` reports it."""
+    from ..ir.lower import Options
+
+    found = backend if backend is not None else load(name)
+    return found.front_skills if found is not None else Options().front
+
+
+def run(args: Any, ir: Any, source: str, text: str | None, backend: "Backend | None" = None) -> int:
     """Lower ``ir`` with ``args.backend``, verify, write; diagnostics on stderr, exit status back.
 
     ``source``/``text`` are the recipe's path and text, so refusals render with
-    the recipe line they point at.
+    the recipe line they point at. ``backend``: ``args.backend`` already loaded.
     """
     from ..backends.base import BackendError, BackendRefusal, LowerOptions, get_backend
     from ..backends.compile import VerificationFailed, compile_ir, write_plot, write_program
@@ -71,7 +85,8 @@ def run(args: Any, ir: Any, source: str, text: str | None) -> int:
 
     out = getattr(args, "output", None) or "-"
     try:
-        backend = get_backend(args.backend)
+        if backend is None:
+            backend = get_backend(args.backend)
         result = compile_ir(ir, backend, args.robot, LowerOptions())
     except BackendError as exc:
         return _fail(args, exc.diagnostics, "knotc compile", None, 2)

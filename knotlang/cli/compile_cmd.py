@@ -105,16 +105,19 @@ def run(args) -> int:
     from ..ir.lower import LoweringError, Options, lower
 
     opts = Options() if args.lift_height is None else Options(lift_height=args.lift_height)
+    loaded = None  # the backend, looked up once (each lookup scans the entry points)
     if backend or args.for_backend:  # realized for the robot: which steps its gripper does from above
         name = backend or args.for_backend
         if args.for_backend:  # (an unknown --backend is reported by the backend half, B002)
             from ..backends.base import BackendError, get_backend
 
             try:
-                get_backend(name)
+                loaded = get_backend(name)
             except BackendError as exc:
                 return _usage(exc.diagnostics[0].message, args)
-        opts = replace(opts, front=_backend_half().front_skills(name))
+        else:
+            loaded = _backend_half().load(name)
+        opts = replace(opts, front=_backend_half().front_skills(name, loaded))
     from ..report.progress import Progress
 
     progress = Progress()  # a line on a terminal's standard error while the steps are realized
@@ -126,7 +129,7 @@ def run(args) -> int:
         return 1
     progress.done()
     if backend:
-        return _backend_half().run(args, doc, path, rep.text)
+        return _backend_half().run(args, doc, path, rep.text, loaded)
     from ..ir.serialize import dumps
 
     try:

@@ -34,7 +34,7 @@ every joint sample against its range and reports the first violation.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -92,60 +92,109 @@ class Motion:
 def _peaks(spline_q: CubicSpline, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray,
            sddd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-column |velocity|, |acceleration|, |jerk| along the samples (M x d each)."""
-    d1, d2, d3 = spline_q(s, 1), spline_q(s, 2), spline_q(s, 3)
+    d1, d2, d3 = spline_q.derivatives(s, 1, 2, 3)
     v = d1 * sd[:, None]
     a = d2 * (sd ** 2)[:, None] + d1 * sdd[:, None]
     j = d3 * (sd ** 3)[:, None] + 3 * d2 * (sd * sdd)[:, None] + d1 * sddd[:, None]
     return v, a, j
 
 
+#: a profile's arc length, speed, acceleration and jerk at some times
+ProfileState = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+class Checked(NamedTuple):
+    """How much of each limit a timing uses at check points: ``use[c, i]`` is
+    ``(value / limit) ** (1 / order)`` of the limit ``names[c]`` at ``times[i]``,
+    where the path parameter is ``s[i]`` (so a caller can place an excess on the path).
+    A row per limit: maxima per limit and per point are then both fast reductions."""
+
+    times: np.ndarray
+    s: np.ndarray
+    use: np.ndarray  # len(names) x len(times)
+    names: tuple[str, ...]
+
+
 def _usage(spline_q: CubicSpline, joint_limits: Sequence[JointLimits],
            spline_x: CubicSpline | None, cart: CartesianLimits, prof, times: np.ndarray,
-           names: Sequence[str], fk=None, period: float = 0.01) -> list[tuple[np.ndarray, np.ndarray, str]]:
-    """Per limit: the check times, ``(value / limit) ** (1 / order)`` at each, and the limit's name.
+           names: Sequence[str], fk=None, period: float = 0.01,
+           state: ProfileState | None = None) -> list[Checked]:
+    """Every limit's use: the joints' (velocity, acceleration, jerk of each joint in turn) at
+    ``times``, then the tool's.
 
-    Joints (and a tool spline) are evaluated at ``times`` by the chain rule;
-    with ``fk`` the tool is measured as verification measures it: divided
-    differences of forward kinematics of the joints as written, on the
-    uniform part of the grid (near-equal times would make third differences
-    cancel to noise); each window's value counts at every one of its samples.
+    Joints (and a tool spline) are evaluated at ``times`` by the chain rule, all joints in one
+    array operation per order; with ``fk`` the tool is measured as verification measures it:
+    divided differences of forward kinematics of the joints as written, on the uniform part of
+    the grid (near-equal times would make third differences cancel to noise); each window's
+    value counts at every one of its samples. ``state``: ``prof(times)`` when the caller has it.
     """
-    s, sd, sdd, sddd = prof(times)
+    s, sd, sdd, sddd = prof(times) if state is None else state
     v, a, j = _peaks(spline_q, s, sd, sdd, sddd)
-    out = []
-    for k, lim in enumerate(joint_limits):
-        for val, limit, order, kind in ((v[:, k], lim.velocity, 1, "velocity"),
-                                        (a[:, k], lim.acceleration, 2, "acceleration"),
-                                        (j[:, k], lim.jerk, 3, "jerk")):
-            out.append((times, (np.abs(val) / limit) ** (1.0 / order), f"{names[k]} {kind}"))
+    n = len(joint_limits)
+    use = np.empty((3 * n, len(times)))
+    for order, val, limits in ((1, v, [lim.velocity for lim in joint_limits]),
+                               (2, a, [lim.acceleration for lim in joint_limits]),
+                               (3, j, [lim.jerk for lim in joint_limits])):
+        use[order - 1::3] = ((np.abs(val[:, :n]) / np.array(limits, dtype=float)) ** (1.0 / order)).T
+    out = [Checked(times, s, use, tuple(f"{names[k]} {kind}" for k in range(n)
+                                        for kind in ("velocity", "acceleration", "jerk")))]
     if fk is not None:
         t_u = sample_times(prof.duration, period, CHECK_DENSITY)
-        x = np.asarray(fk(spline_q(prof(t_u)[0])), dtype=float)
+        s_u = _at(t_u, times, s)
+        if s_u is None:
+            s_u = prof(t_u)[0]
+        diff = np.asarray(fk(spline_q(s_u)), dtype=float)
+        cols, kinds = [], []
         for order, limit, kind in ((1, cart.velocity, "velocity"), (2, cart.acceleration, "acceleration"),
                                    (3, cart.jerk, "jerk")):
             if len(t_u) > order:
-                dd = (np.linalg.norm(divided_differences(t_u, x, order), axis=1) / limit) ** (1.0 / order)
+                # divided_differences(t_u, tool points, order): one step on from the order before
+                diff = (diff[1:] - diff[:-1]) / (t_u[order:] - t_u[:-order])[:, None] * order
+                dd = (_row_norms(diff) / limit) ** (1.0 / order)
                 r = np.zeros(len(t_u))
                 for o in range(order + 1):
                     r[o:len(r) - order + o] = np.maximum(r[o:len(r) - order + o], dd)
-                out.append((t_u, r, f"tool {kind}"))
+                cols.append(r)
+                kinds.append(f"tool {kind}")
+        out.append(Checked(t_u, s_u, np.array(cols).reshape(len(cols), len(t_u)), tuple(kinds)))
     elif spline_x is not None:
         xv, xa, xj = _peaks(spline_x, s, sd, sdd, sddd)
-        for val, limit, order, kind in ((xv, cart.velocity, 1, "velocity"),
-                                        (xa, cart.acceleration, 2, "acceleration"),
-                                        (xj, cart.jerk, 3, "jerk")):
-            out.append((times, (np.linalg.norm(val, axis=1) / limit) ** (1.0 / order), f"tool {kind}"))
+        cols = [(_row_norms(val) / limit) ** (1.0 / order)
+                for val, limit, order in ((xv, cart.velocity, 1), (xa, cart.acceleration, 2),
+                                          (xj, cart.jerk, 3))]
+        out.append(Checked(times, s, np.array(cols), ("tool velocity", "tool acceleration", "tool jerk")))
     return out
+
+
+def _row_norms(x: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(x, axis=1)`` of a float array, computed as it computes it (the square
+    root of the sum of squares along the row), without its argument handling on every call."""
+    return np.sqrt(np.add.reduce(x * x, axis=1))
+
+
+def _at(t: np.ndarray, times: np.ndarray, values: np.ndarray) -> np.ndarray | None:
+    """``values`` (given at the sorted ``times``) at ``t``, if every ``t`` is one of ``times``, else None.
+
+    A profile is evaluated time by time, so a value looked up is the value evaluated again.
+    """
+    if not len(times):
+        return None
+    i = np.minimum(np.searchsorted(times, t), len(times) - 1)
+    return values[i] if np.array_equal(times[i], t) else None
 
 
 def _ratio(spline_q: CubicSpline, joint_limits: Sequence[JointLimits],
            spline_x: CubicSpline | None, cart: CartesianLimits, prof: Profile1D,
-           times: np.ndarray, names: Sequence[str], fk=None, period: float = 0.01) -> tuple[float, str]:
+           times: np.ndarray, names: Sequence[str], fk=None, period: float = 0.01,
+           state: ProfileState | None = None) -> tuple[float, str]:
     """The largest ``(value / limit) ** (1 / order)`` over joints and tool, and what it is."""
     best, what = 0.0, "cartesian"
-    for _, r, name in _usage(spline_q, joint_limits, spline_x, cart, prof, times, names, fk, period):
-        if len(r) and float(r.max()) > best:
-            best, what = float(r.max()), name
+    for group in _usage(spline_q, joint_limits, spline_x, cart, prof, times, names, fk, period, state):
+        if not len(group.times):
+            continue
+        for name, r in zip(group.names, group.use.max(axis=1).tolist()):
+            if r > best:  # the first limit at the peak names it
+                best, what = r, name
     return best, what
 
 
@@ -185,20 +234,33 @@ def thin(s: np.ndarray, spacing: float) -> np.ndarray:
     return np.array(out)
 
 
-def _check_times(prof: Profile1D, knots: np.ndarray, period: float) -> np.ndarray:
-    """A grid four times finer than the output, plus the moments each spline knot is passed.
+def _check_points(prof: Profile1D, knots: np.ndarray, period: float) -> tuple[np.ndarray, ProfileState]:
+    """A grid four times finer than the output, plus the moments each spline knot is passed;
+    and the profile's state at those times.
 
     The joint jerk is piecewise smooth between knots (the spline's third
     derivative is constant on each interval), so its peaks sit at knot
     crossings or inside the grid; both sides of every crossing are checked.
+    The knots are placed in time on a grid 16 times finer than the output;
+    the check times that lie on it take their state from that evaluation
+    (the profile is evaluated time by time, so the values are the same).
     """
     grid = sample_times(prof.duration, period, CHECK_DENSITY)
     fine = sample_times(prof.duration, period, 16)
-    sf = prof(fine)[0]
+    at_fine = prof(fine)
+    sf = at_fine[0]
     tk = np.interp(knots, sf, fine)
     eps = 1e-7 * max(prof.duration, 1e-9)
-    return np.unique(np.concatenate([grid, tk, np.clip(tk - eps, 0.0, None),
-                                     np.clip(tk + eps, None, prof.duration)]))
+    times = np.unique(np.concatenate([grid, tk, np.clip(tk - eps, 0.0, None),
+                                      np.clip(tk + eps, None, prof.duration)]))
+    i = np.minimum(np.searchsorted(fine, times), len(fine) - 1)
+    on = fine[i] == times
+    state = tuple(v[i] for v in at_fine)
+    if not on.all():
+        rest = prof(times[~on])
+        for v, w in zip(state, rest):
+            v[~on] = w
+    return times, state
 
 
 #: relative slack on "limit met" (rounding of divided differences; verification allows the same)
@@ -275,9 +337,11 @@ def _under_speed_limit(spline_q: CubicSpline, joint_limits: Sequence[JointLimits
                           cart.acceleration, coasting=True)
 
     def usage(prof):
-        parts = _usage(spline_q, joint_limits, spline_x, cart, prof, _check_times(prof, knots, period),
-                       names, fk, period)
-        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+        times, state = _check_points(prof, knots, period)
+        groups = [g for g in _usage(spline_q, joint_limits, spline_x, cart, prof, times, names, fk,
+                                    period, state) if len(g.names)]
+        return (np.concatenate([g.use.max(axis=0) for g in groups]),
+                np.concatenate([g.s for g in groups]))
 
     return S.chain_under_target(d, target, joint_limits, cart, usage)
 
@@ -327,8 +391,8 @@ def follow(s: np.ndarray, q: np.ndarray, joint_limits: Sequence[JointLimits],
     caps = (v, a, j) if rate >= 1.0 else (v / max(rate, 1e-3), a / max(rate, 1e-3), j / max(rate, 1e-3))
 
     def ratio(p) -> tuple[float, str]:
-        return _ratio(spline_q, joint_limits, spline_x, cartesian, p,
-                      _check_times(p, s[keep], period), names, fk, period)
+        times, state = _check_points(p, s[keep], period)
+        return _ratio(spline_q, joint_limits, spline_x, cartesian, p, times, names, fk, period, state)
 
     prof, binding = _fit(length, caps, ratio, max_rounds)
     line = _joint_line_limits(s, q, tool, fk, joint_limits, caps) if binding != "cartesian" else None

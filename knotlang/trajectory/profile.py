@@ -17,6 +17,8 @@ limits are checked by the caller.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -43,9 +45,15 @@ class Profile1D:
     v_start: float = 0.0
     v_end: float = 0.0
 
-    @property
+    @cached_property
     def duration(self) -> float:
+        """Total time (s); computed once, the followers ask for it thousands of times."""
         return float(self.durations.sum())
+
+    @cached_property
+    def starts(self) -> np.ndarray:
+        """Start time of each phase (7)."""
+        return np.concatenate([[0.0], np.cumsum(self.durations)[:-1]])
 
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity, acceleration and jerk at times ``t`` (clamped to the profile)."""
@@ -53,8 +61,9 @@ class Profile1D:
         if self.duration == 0.0:
             z = np.zeros_like(t)
             return z + self.length, z + self.v_start, z.copy(), z.copy()
-        starts = np.concatenate([[0.0], np.cumsum(self.durations)[:-1]])
-        k = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+        starts = self.starts
+        # the phase; in 0..6 since starts[0] == 0 <= t (a NaN sorts past every start: 6)
+        k = np.searchsorted(starts, t, side="right") - 1
         tau = t - starts[k]
         j, a, v, p = self.jerks[k], self.a0[k], self.v0[k], self.p0[k]
         pos = p + tau * (v + tau * (a / 2.0 + tau * j / 6.0))
@@ -78,7 +87,7 @@ class Chain:
 
     parts: tuple[Profile1D, ...]
 
-    @property
+    @cached_property
     def duration(self) -> float:
         return float(sum(p.duration for p in self.parts))
 
@@ -86,8 +95,66 @@ class Chain:
     def length(self) -> float:
         return float(sum(p.length for p in self.parts))
 
+    @cached_property
+    def _table(self) -> dict[str, Any] | None:
+        """Every part's phases, one after another (7 per part), with part start times and arc lengths.
+
+        Built once so that :meth:`__call__` evaluates all parts in one pass
+        (the speed-limit search evaluates a chain on grids of thousands of
+        points, many times) with exactly the arithmetic of :meth:`Profile1D.__call__`.
+        None unless every part has seven phases with sorted starts (no negative phase
+        duration, which ruckig does not give): then each part is evaluated on its own.
+        """
+        ps = self.parts
+        if not ps or any(len(p.durations) != 7 or np.any(np.diff(p.starts) < 0) for p in ps):
+            return None
+        return {
+            "t0": np.cumsum([0.0] + [p.duration for p in ps]),
+            "s0": np.cumsum([0.0] + [p.length for p in ps]),
+            "dur": np.array([p.duration for p in ps], dtype=float),
+            "length": np.array([p.length for p in ps], dtype=float),
+            "v_start": np.array([p.v_start for p in ps], dtype=float),
+            "v_end": np.array([p.v_end for p in ps], dtype=float),
+            "starts": np.array([p.starts for p in ps], dtype=float).reshape(7 * len(ps)),
+            "phase_starts": [np.array([p.starts[i] for p in ps], dtype=float) for i in range(1, 7)],
+            "jerks": np.array([p.jerks for p in ps], dtype=float).reshape(7 * len(ps)),
+            "a0": np.array([p.a0 for p in ps], dtype=float).reshape(7 * len(ps)),
+            "v0": np.array([p.v0 for p in ps], dtype=float).reshape(7 * len(ps)),
+            "p0": np.array([p.p0 for p in ps], dtype=float).reshape(7 * len(ps)),
+        }
+
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Arc length, speed, acceleration and jerk at times ``t``: each time evaluated by the
+        part it falls in, in that part's own clock, as :meth:`Profile1D.__call__` does."""
         t = np.asarray(t, dtype=float)
+        tab = self._table
+        if tab is None:
+            return self._by_part(t)
+        shape, t = t.shape, t.ravel()
+        k = np.clip(np.searchsorted(tab["t0"], t, side="right") - 1, 0, len(self.parts) - 1)
+        dur = tab["dur"][k]
+        tc = np.clip(t - tab["t0"][k], 0.0, dur)
+        # the phase: how many of phases 1..6 start at or before tc (what searchsorted "right"
+        # finds in the sorted starts, a NaN past them all), one phase at a time
+        at = 7 * k  # (part, phase) in the flattened tables
+        for col in tab["phase_starts"]:
+            at += ~(col[k] > tc)
+        tau = tc - tab["starts"][at]
+        j, a, v, p = tab["jerks"][at], tab["a0"][at], tab["v0"][at], tab["p0"][at]
+        pos = p + tau * (v + tau * (a / 2.0 + tau * j / 6.0))
+        vel = v + tau * (a + tau * j / 2.0)
+        acc = a + tau * j
+        end = tc >= dur
+        still = dur == 0.0  # a part of no duration rests at its end (at its start speed)
+        pos = np.where(end, tab["length"][k], pos)
+        vel = np.where(still, tab["v_start"][k], np.where(end, tab["v_end"][k], vel))
+        acc = np.where(end, 0.0, acc)
+        jerk = np.where(end, 0.0, j)
+        pos = tab["s0"][k] + pos
+        return pos.reshape(shape), vel.reshape(shape), acc.reshape(shape), jerk.reshape(shape)
+
+    def _by_part(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`__call__` one part at a time (the general case)."""
         t0 = np.cumsum([0.0] + [p.duration for p in self.parts])
         s0 = np.cumsum([0.0] + [p.length for p in self.parts])
         k = np.clip(np.searchsorted(t0, t, side="right") - 1, 0, len(self.parts) - 1)

@@ -77,7 +77,7 @@ def derivatives(spline_q: CubicSpline, length: float, fk: Callable | None,
     """
     n = min(MAX_POINTS, max(101, int(math.ceil(length / grid)) + 1))
     g = np.linspace(0.0, length, n)
-    q1, q2 = spline_q(g, 1), spline_q(g, 2)
+    q1, q2 = spline_q.derivatives(g, 1, 2)
     eps = 1e-9 * max(length, 1e-9)
     q3 = np.maximum.reduce([np.abs(spline_q(g, 3)), np.abs(spline_q(np.minimum(g + eps, length), 3)),
                             np.abs(spline_q(np.maximum(g - eps, 0.0), 3))])
@@ -94,7 +94,7 @@ def derivatives(spline_q: CubicSpline, length: float, fk: Callable | None,
         x2 = (x[4:-2] - 2 * x[3:-3] + x[2:-4]) / h ** 2
         x3 = (x[5:-1] - 2 * x[4:-2] + 2 * x[2:-4] - x[1:-5]) / (2 * h ** 3)
     elif spline_x is not None:
-        x1, x2, x3 = (spline_x(g, k) for k in (1, 2, 3))
+        x1, x2, x3 = spline_x.derivatives(g, 1, 2, 3)
     return PathDerivatives(g, q1, q2, q3, x1, x2, x3)
 
 
@@ -168,7 +168,8 @@ def max_speed_squared(q1: np.ndarray, q2: np.ndarray, alim: np.ndarray, x1: np.n
 
 
 class _PointIntervals:
-    """``accel_intervals`` at one grid point and one u, in plain floats (the passes call it n times)."""
+    """``accel_intervals`` at one grid point and one u, in plain floats (the passes call it n times):
+    its upper end for the forward pass, its lower end for the backward one."""
 
     def __init__(self, q1, q2, alim, x1, x2, amax):
         self.q1, self.q2, self.alim = q1.tolist(), q2.tolist(), [float(a) for a in alim]
@@ -178,30 +179,55 @@ class _PointIntervals:
                          np.sum(x2 * x2, axis=1).tolist())
         self.a2 = float(amax) ** 2
 
-    def __call__(self, k: int, u: float) -> tuple[float, float]:
-        lo, hi = -math.inf, math.inf
+    def upper(self, k: int, u: float) -> float:
+        """The most s'' at grid point ``k`` with s'^2 = ``u`` (-inf: none is feasible)."""
+        hi = math.inf
         for a, b0, lim in zip(self.q1[k], self.q2[k], self.alim):
             b = b0 * u
             if abs(a) < 1e-12:
                 if abs(b) > lim:
-                    return math.inf, -math.inf
+                    return -math.inf
                 continue
             p, q = (-lim - b) / a, (lim - b) / a
             if p > q:
                 p, q = q, p
-            lo, hi = max(lo, p), min(hi, q)
+            hi = min(hi, q)
         if self.tool is not None:
             A, B, C = self.tool[0][k], self.tool[1][k] * u, self.tool[2][k] * u * u - self.a2
             if A < 1e-12:
                 if C > 0:
-                    return math.inf, -math.inf
+                    return -math.inf
             else:
                 disc = B * B - 4 * A * C
                 if disc < 0:
-                    return math.inf, -math.inf
-                r = math.sqrt(disc)
-                lo, hi = max(lo, (-B - r) / (2 * A)), min(hi, (-B + r) / (2 * A))
-        return lo, hi
+                    return -math.inf
+                hi = min(hi, (-B + math.sqrt(disc)) / (2 * A))
+        return hi
+
+    def lower(self, k: int, u: float) -> float:
+        """The least s'' at grid point ``k`` with s'^2 = ``u`` (inf: none is feasible)."""
+        lo = -math.inf
+        for a, b0, lim in zip(self.q1[k], self.q2[k], self.alim):
+            b = b0 * u
+            if abs(a) < 1e-12:
+                if abs(b) > lim:
+                    return math.inf
+                continue
+            p, q = (-lim - b) / a, (lim - b) / a
+            if p > q:
+                p, q = q, p
+            lo = max(lo, p)
+        if self.tool is not None:
+            A, B, C = self.tool[0][k], self.tool[1][k] * u, self.tool[2][k] * u * u - self.a2
+            if A < 1e-12:
+                if C > 0:
+                    return math.inf
+            else:
+                disc = B * B - 4 * A * C
+                if disc < 0:
+                    return math.inf
+                lo = max(lo, (-B - math.sqrt(disc)) / (2 * A))
+        return lo
 
 
 def topp_speed(g: np.ndarray, umax: np.ndarray, q1: np.ndarray, q2: np.ndarray, alim: np.ndarray,
@@ -222,11 +248,11 @@ def topp_speed(g: np.ndarray, umax: np.ndarray, q1: np.ndarray, q2: np.ndarray, 
     cap = umax.tolist()
     fwd = [0.0] * n
     for k in range(n - 1):
-        hi = at(k, fwd[k])[1]
+        hi = at.upper(k, fwd[k])
         fwd[k + 1] = min(cap[k + 1], max(0.0, fwd[k] + 2 * du[k] * max(hi, 0.0)))
     bwd = [0.0] * n
     for k in range(n - 1, 0, -1):
-        lo = at(k, bwd[k])[0]
+        lo = at.lower(k, bwd[k])
         bwd[k - 1] = min(cap[k - 1], max(0.0, bwd[k] + 2 * du[k - 1] * max(-lo, 0.0)))
     return np.sqrt(np.maximum(np.minimum(fwd, bwd), 0.0))
 
@@ -298,9 +324,10 @@ def chain_under_target(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence
                        cart: CartesianLimits, usage: Usage, rounds: int = ROUNDS) -> Chain | None:
     """A chain of ruckig profiles under the target ``v``, every limit checked by ``usage``.
 
-    ``usage(profile)`` returns the check times and, at each, the largest
+    ``usage(profile)`` returns, at each check point, the largest
     ``(value / limit) ** (1 / order)`` over every joint and tool limit (what
-    the follower checks). Returns ``None`` if the slow-downs do not converge.
+    the follower checks), and the profile's arc length there (which stretch
+    broke a limit). Returns ``None`` if the slow-downs do not converge.
     """
     ki = zigzag(v)
     g = d.g
@@ -327,10 +354,9 @@ def chain_under_target(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence
         except ProfileError:  # a stretch cannot change speed that much: slow its knots
             w = [x * 0.9 for x in w]
             continue
-        times, ratio = usage(chain)
+        ratio, s_at = usage(chain)
         if float(ratio.max()) <= USE + 0.002:
             return chain
-        s_at = chain(times)[0]
         seg = np.clip(np.searchsorted(sk, s_at, side="right") - 1, 0, nseg - 1)
         over = ratio > USE + 0.002
         worst = np.zeros(nseg)

@@ -13,6 +13,7 @@ ends, where a natural spline would force a false zero curvature.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -54,19 +55,36 @@ class CubicSpline:
 
     def __call__(self, s: np.ndarray, order: int = 0) -> np.ndarray:
         """Values (order 0) or derivatives (1..3) at ``s`` (M) -> M x d; ``s`` is clamped."""
+        return self.derivatives(s, order)[0]
+
+    def derivatives(self, s: np.ndarray, *orders: int) -> list[np.ndarray]:
+        """``[self(s, o) for o in orders]``, locating ``s`` among the knots and gathering each
+        interval's coefficients once."""
+        if any(o not in (0, 1, 2, 3) for o in orders):
+            raise ValueError("order must be 0..3")
         s = np.clip(np.asarray(s, dtype=float), self.x[0], self.x[-1])
         i = np.clip(np.searchsorted(self.x, s, side="right") - 1, 0, len(self.x) - 2)
         h = (s - self.x[i])[:, None]
-        c0, c1, c2, c3 = (self.c[i, k] for k in range(4))
-        if order == 0:
-            return c0 + h * (c1 + h * (c2 + h * c3))
-        if order == 1:
-            return c1 + h * (2 * c2 + 3 * h * c3)
-        if order == 2:
-            return 2 * c2 + 6 * h * c3
-        if order == 3:
-            return 6 * c3
-        raise ValueError("order must be 0..3")
+        lowest = min(orders, default=3)
+        c0, c1, c2, c3 = (np.take(ck, i, axis=0) if k >= lowest else None
+                          for k, ck in enumerate(self._columns))
+        out = []
+        for order in orders:
+            if order == 0:
+                out.append(c0 + h * (c1 + h * (c2 + h * c3)))
+            elif order == 1:
+                out.append(c1 + h * (2 * c2 + 3 * h * c3))
+            elif order == 2:
+                out.append(2 * c2 + 6 * h * c3)
+            else:
+                out.append(6 * c3)
+        return out
+
+    @cached_property
+    def _columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``c[:, k]`` for k = 0..3, each contiguous: gathering rows of them is several times
+        faster than indexing ``c`` (evaluation is most of following a path)."""
+        return tuple(np.ascontiguousarray(self.c[:, k]) for k in range(4))
 
 
 def _solve_parabola(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -84,13 +102,11 @@ def _not_a_knot_second_derivatives(x: np.ndarray, y: np.ndarray, h: np.ndarray) 
     # unknowns m1..m_{n-2}; m0 and m_{n-1} eliminated by the not-a-knot conditions
     # m0 = ((h0 + h1) m1 - h0 m2) / h1, m_{n-1} = ((h_{n-2} + h_{n-3}) m_{n-2} - h_{n-2} m_{n-3}) / h_{n-3}
     k = n - 2
-    lower = np.zeros(k)
-    diag = np.zeros(k)
-    upper = np.zeros(k)
     rhs = 6.0 * (dy[1:] - dy[:-1])  # k x d
-    for r in range(k):
-        i = r + 1
-        lower[r], diag[r], upper[r] = h[i - 1], 2 * (h[i - 1] + h[i]), h[i]
+    # row r (knot r + 1): h[r], 2 (h[r] + h[r + 1]), h[r + 1]
+    lower = h[:k].copy()
+    diag = 2 * (h[:k] + h[1:k + 1])
+    upper = h[1:k + 1].copy()
     # fold in the not-a-knot ends
     h0, h1 = h[0], h[1]
     diag[0] += h0 * (h0 + h1) / h1
@@ -111,19 +127,26 @@ def _not_a_knot_second_derivatives(x: np.ndarray, y: np.ndarray, h: np.ndarray) 
 
 
 def _thomas(a: np.ndarray, b: np.ndarray, c: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Solve a tridiagonal system (sub a, diagonal b, super c) for every column of r."""
+    """Solve a tridiagonal system (sub a, diagonal b, super c) for every column of r.
+
+    In plain floats, row by row (the same IEEE operations numpy would do, without its
+    per-call overhead on rows of a few numbers).
+    """
     n = len(b)
-    cp = np.zeros(n)
-    dp = np.zeros_like(r)
+    a, b, c = a.tolist(), b.tolist(), c.tolist()
+    rows = np.asarray(r, dtype=float).reshape(n, -1).tolist()
+    cp = [0.0] * n
     beta = b[0]
     cp[0] = c[0] / beta
-    dp[0] = r[0] / beta
+    dp = [[x / beta for x in rows[0]]]
     for i in range(1, n):
         beta = b[i] - a[i] * cp[i - 1]
         cp[i] = c[i] / beta if i < n - 1 else 0.0
-        dp[i] = (r[i] - a[i] * dp[i - 1]) / beta
-    out = np.empty_like(r)
+        ai, prev = a[i], dp[i - 1]
+        dp.append([(x - ai * p) / beta for x, p in zip(rows[i], prev)])
+    out = [None] * n
     out[-1] = dp[-1]
     for i in range(n - 2, -1, -1):
-        out[i] = dp[i] - cp[i] * out[i + 1]
-    return out
+        ci, nxt = cp[i], out[i + 1]
+        out[i] = [d - ci * x for d, x in zip(dp[i], nxt)]
+    return np.array(out, dtype=float).reshape(np.shape(r))

@@ -77,7 +77,7 @@ def _rows(arr: Any, layout: str | None = None) -> list[str]:
     exact = (a == np.rint(a)) & ~big
     slow = ~exact & (big | (np.abs(a - np.rint(a)) <= 1e-9 * np.maximum(1.0, np.abs(a))))
     kind = exact.astype(np.int8) + 2 * slow.astype(np.int8)
-    patterns, which = np.unique(kind, axis=0, return_inverse=True)
+    patterns, which = _row_patterns(kind)
     formats = ("%.12g", "%.1f", "%s")
     shell = (layout if layout is not None else ", ".join(["{}"] * a.shape[1])).replace("%", "%%")
     templates = [shell.format(*(formats[c] for c in k)) for k in patterns.tolist()]
@@ -85,6 +85,21 @@ def _rows(arr: Any, layout: str | None = None) -> list[str]:
     for i in np.nonzero(slow.any(axis=1))[0].tolist():
         rows[i] = [repr(num(x)) if c == 2 else x for x, c in zip(rows[i], kind[i].tolist())]
     return [templates[w] % tuple(r) for w, r in zip(which.reshape(-1).tolist(), rows)]
+
+
+def _row_patterns(kind: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(kind, axis=0, return_inverse=True)`` for rows of 0, 1, 2 (M x n, int8).
+
+    Each row read as a base-3 number, first column most significant: the numbers sort as
+    the rows do, and unique integers are found far faster than unique rows (a sort of
+    row-sized records).
+    """
+    if not kind.shape[1] or kind.shape[1] > 39:  # an empty row; more digits than an int64 holds
+        return np.unique(kind, axis=0, return_inverse=True)
+    weights = 3 ** np.arange(kind.shape[1] - 1, -1, -1, dtype=np.int64)
+    keys, first, which = np.unique(kind.astype(np.int64) @ weights, return_index=True,
+                                   return_inverse=True)
+    return kind[first], which
 
 
 def _point_lines(tr: Any) -> list[str]:
@@ -106,7 +121,7 @@ def _dump(obj: Any, level: int, rows: list[list[str]]) -> str:
             return "{}"
         items = []
         for k, v in obj.items():
-            key = json.dumps(k, ensure_ascii=False)
+            key = _KEY.encode(k)
             if k == "points" and v is None:  # a trajectory's points, in file order
                 pts = rows.pop(0)
                 body = (" [\n" + ",\n".join(inner + " " + r for r in pts) + "\n" + inner + "]"
@@ -117,7 +132,13 @@ def _dump(obj: Any, level: int, rows: list[list[str]]) -> str:
         return "{\n" + ",\n".join(items) + "\n" + pad + "}"
     if isinstance(obj, list) and any(isinstance(x, (dict, list)) for x in obj):
         return "[\n" + ",\n".join(inner + _dump(x, level + 1, rows) for x in obj) + "\n" + pad + "]"
-    return json.dumps(obj, ensure_ascii=False, allow_nan=False)
+    return _VALUE.encode(obj)
+
+
+#: what ``json.dumps(x, ensure_ascii=False)`` and ``json.dumps(x, ensure_ascii=False,
+#: allow_nan=False)`` use, made once (``json.dumps`` builds an encoder per call when given options)
+_KEY = json.JSONEncoder(ensure_ascii=False)
+_VALUE = json.JSONEncoder(ensure_ascii=False, allow_nan=False)
 
 
 def _f(x: float) -> str:
