@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -149,3 +150,19 @@ def test_compile_does_not_write_ir_its_own_validator_rejects(capsys, tmp_path, m
     code, _, err = run(capsys, "compile", OVERHAND, "-o", str(out))
     assert code == 1 and not out.exists()
     assert "error[I199]" in err and "steps[0].x: bad" in err and "Traceback" not in err
+
+
+def test_an_end_without_rope_enough_is_refused_saying_how_much_it_has(capsys, tmp_path):
+    # the overhand on a 0.35 m rope: after the loop the end has 6 cm, too little to cross the loop
+    src = tmp_path / "short.knot"
+    src.write_text((ROOT / "recipes" / "overhand.knot").read_text(encoding="utf-8")
+                   .replace("rope r length 0.8 m", "rope r length 0.35 m"), encoding="utf-8")
+    out = tmp_path / "o.yaml"
+    code, _, err = run(capsys, "compile", str(src), "-o", str(out))
+    assert code == 1 and not out.exists()
+    head = err.splitlines()[0]
+    assert "error[I100]: step 2 (CO_IV)" in head
+    rope, gap = (float(x) for x in re.search(r"the end has ([\d.]+) m of rope past its last crossing, and "
+                                             r"the segment it must cross lies ([\d.]+) m from there", head).groups())
+    assert rope < gap + 0.06 and 0.0 < rope < 0.35
+    assert "hint: give the rope more length" in err

@@ -167,6 +167,9 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
         node = syntax[e.index]
         hint = ("give `at`, `angle` or `length` to steer it, or change the steps before so they leave "
                 "more room")
+        if e.short:
+            hint = ("give the rope more length, or leave more of it on the end in the steps before (their "
+                    "`length`: the rope past the crossing each makes)")
         if e.rear and node is not None:
             if node.skill == "rope moving" and "rope permutation" not in options.front:
                 hint = ("write the step with `permute`: rope permutation passes one strand under the "

@@ -1371,6 +1371,8 @@ class Tally:
     end_under: bool = False  # carrying the end was not tried: it would pass under (front only)
     tip_gap: tuple[float, float] | None = None  # (end's tip to the crossed strand, that strand's rope), m
     rigid: str | None = None  # the name of the rigid object the end would pass under, if one
+    short_end: tuple[float, float] | None = None  # no carry generated: (rope past the end's last
+    # crossing or clamp, distance from there to the segment to cross), m, when the first is the shorter
 
     def reason(self) -> str:
         rear = (f"; {self.rear} more would pass the carried rope under the rope it crosses, which a "
@@ -1391,8 +1393,12 @@ class Tally:
                                               (self.misplaced, "make the loop elsewhere or of another size "
                                                                "than the step's `at`/`size`"))
                if n]
+        short = ""
+        if self.short_end is not None:
+            short = (f"; the end has {self.short_end[0]:.2f} m of rope past its last crossing, and the segment "
+                     f"it must cross lies {self.short_end[1]:.2f} m from there")
         return (f"no path realizes it: {self.tried} candidate path{'s' if self.tried != 1 else ''} tried"
-                + (f" ({', '.join(why)})" if why else "") + rear)
+                + (f" ({', '.join(why)})" if why else "") + rear + short)
 
 
 #: a loop's middle may lie this far (fraction of its segment) from the step's ``at``
@@ -1512,21 +1518,49 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             batch = []
     for _, n, mm, aa in sorted(batch, key=lambda t: (t[0], t[1])):
         yield Realized(mm, lay, aa, n)
+    if tally.seen == 0 and move.op == "CO_IV" and move.raw.end is not None and not tally.end_under:
+        tally.short_end = _short_end(lay, move)
+
+
+def _short_end(lay: Layout, move: Move) -> tuple[float, float] | None:
+    """For a CO_IV with no candidate at all: the rope the end has past its last crossing (or its
+    clamp) and how far the segment to cross lies from that point, when the rope is too short to
+    carry the end across it with some to spare (else ``None``: the want of room is elsewhere)."""
+    c, end = move.raw.end
+    dg = lay.state.diagram
+    g_t = dg.global_index(c, 0 if end == "E_l" else len(move.source.word[c]))
+    if move.raw.segments[0] == g_t:
+        return None  # the end laid across its own terminal segment
+    term = lay.span(g_t)
+    # the segment's rope next to its crossings has no room for another one (_crossing_sides)
+    got = _gap_to(lay, move.raw.segments[0], lay.shape.point(c, term.start if end == "E_r" else term.end),
+                  inset=0.02)
+    if got is None:
+        return None
+    return (term.length, got[0]) if term.length < got[0] + SHORT_MARGIN else None
+
+
+def _gap_to(lay: Layout, segment: int, point: np.ndarray, inset: float = 0.0) -> tuple[float, float] | None:
+    """How far ``point`` lies from the rope of global segment ``segment`` (leaving out ``inset`` m at
+    either end of it), and that segment's rope (m); ``None`` when no vertex is left."""
+    sp = lay.span(segment)
+    xy = lay.shape.xy[sp.component]
+    h = lay.shape.spacing(sp.component)
+    lo, hi = int(math.ceil((sp.start + inset) / h)), int(math.floor((sp.end - inset) / h))
+    if hi < lo:
+        return None
+    return float(np.hypot(*(xy[lo:hi + 1] - point).T).min()), sp.end - sp.start
+
+
+#: rope an end needs past the segment it crosses (a grasp and a short tail beyond), m
+SHORT_MARGIN = 0.06
 
 
 def _tip_gap(lay: Layout, move: Move) -> tuple[float, float] | None:
     """For a CO_IV passing an end under a strand: how far the end's tip lies from that
     strand, and the strand's rope (what a bight laid over the tip has to work with)."""
     c, end = move.raw.end
-    sp = lay.span(move.raw.segments[0])
-    tip = lay.shape.point(c, lay.shape.lengths[c] if end == "E_r" else 0.0)
-    xy = lay.shape.xy[sp.component]
-    h = lay.shape.spacing(sp.component)
-    lo, hi = int(math.ceil(sp.start / h)), int(math.floor(sp.end / h))
-    if hi < lo:
-        return None
-    gap = float(np.hypot(*(xy[lo:hi + 1] - tip).T).min())
-    return gap, sp.end - sp.start
+    return _gap_to(lay, move.raw.segments[0], lay.shape.point(c, lay.shape.lengths[c] if end == "E_r" else 0.0))
 
 
 def realize(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]] = frozenset(),
@@ -1541,10 +1575,11 @@ def realize(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]
 class PlanNotRealizable(Exception):
     """Step ``index`` (0-based) of a plan has no realization after backtracking."""
 
-    def __init__(self, index: int, reason: str, rear: bool = False):
+    def __init__(self, index: int, reason: str, rear: bool = False, short: bool = False):
         super().__init__(f"step {index + 1}: {reason}")
         self.index, self.reason = index, reason
         self.rear = rear  # some way to do it was left out for passing rope under rope (front only)
+        self.short = short  # the end has too little rope left to reach the segment it must cross
 
 
 def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = None,
@@ -1568,13 +1603,13 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
     """
     steps = list(steps) if steps is not None else [None] * len(moves)
     front = list(front) if front is not None else [False] * len(moves)
-    worst: list = [-1, "no path realizes it", False]
+    worst: list = [-1, "no path realizes it", False, False]
     left = [nodes]
     pool = pool if pool is not None else [total]  # drags left, shared with the caller's other searches
 
-    def note(i: int, reason: str, rear: bool = False) -> None:
+    def note(i: int, reason: str, rear: bool = False, short: bool = False) -> None:
         if i > worst[0]:
-            worst[:] = [i, reason, rear]
+            worst[:] = [i, reason, rear, short]
 
     def go(i: int, here: Layout) -> list[Realized] | None:
         if progress is not None and i < len(moves):
@@ -1601,10 +1636,10 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
             note(i, e.reason)
             return None
         if not found:
-            note(i, tally.reason(), tally.rear > 0 or tally.end_under)
+            note(i, tally.reason(), tally.rear > 0 or tally.end_under, tally.short_end is not None)
         return None
 
     out = go(0, lay)
     if out is None:
-        raise PlanNotRealizable(max(worst[0], 0), worst[1], worst[2])
+        raise PlanNotRealizable(max(worst[0], 0), worst[1], worst[2], worst[3])
     return out
