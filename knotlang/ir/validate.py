@@ -129,9 +129,36 @@ def schema_errors(value: Any, sch: Any, path: PathT = (), root: dict | None = No
         if "maxItems" in sch and n > sch["maxItems"]:
             yield path, f"allows at most {sch['maxItems']} items, has {n}", SCHEMA
         prefix = sch.get("prefixItems", [])
+        items = sch.get("items", True)
+        surely = _plain_check(items, root) if not prefix else None
         for i, item in enumerate(value):
-            sub = prefix[i] if i < len(prefix) else sch.get("items", True)
+            if surely is not None and surely(item):
+                continue  # the common case of a long array, without a generator per item
+            sub = prefix[i] if i < len(prefix) else items
             yield from schema_errors(item, sub, path + (i,), root)
+
+
+def _plain_check(sch: Any, root: dict) -> Callable[[Any], bool] | None:
+    """For an item schema that is a plain number (optionally with a minimum) or a fixed-length
+    vector of plain numbers (the K-data's points): a quick test that is true only when an item
+    certainly conforms; an item it rejects gets the full check and its messages. ``None`` for
+    any other schema."""
+    while isinstance(sch, dict) and set(sch) == {"$ref"}:
+        sch = _resolve(sch["$ref"], root)
+    if not isinstance(sch, dict):
+        return None
+    keys = set(sch) - {"description"}
+    number = _TYPES["number"]
+    if keys <= {"type", "minimum"} and sch.get("type") == "number":
+        lo = sch.get("minimum")
+        return number if lo is None else (lambda v: number(v) and v >= lo)
+    plain = {"type": "number"}
+    if (keys == {"type", "prefixItems", "items", "minItems", "maxItems"} and sch["type"] == "array"
+            and sch["items"] is False and all(p == plain for p in sch["prefixItems"])
+            and sch["minItems"] == sch["maxItems"] == len(sch["prefixItems"])):
+        n = len(sch["prefixItems"])
+        return lambda v: isinstance(v, list) and len(v) == n and all(number(x) for x in v)
+    return None
 
 
 def _kind(v: Any) -> str:
