@@ -179,55 +179,33 @@ class _PointIntervals:
                          np.sum(x2 * x2, axis=1).tolist())
         self.a2 = float(amax) ** 2
 
-    def upper(self, k: int, u: float) -> float:
-        """The most s'' at grid point ``k`` with s'^2 = ``u`` (-inf: none is feasible)."""
-        hi = math.inf
+    def bound(self, k: int, u: float, side: int) -> float:
+        """The most (``side`` = +1) or least (-1) s'' at grid point ``k`` with s'^2 = ``u``; -inf
+        (most) or +inf (least) when none is feasible. The forward pass needs only the most, the
+        backward only the least: one side is half the work of both."""
+        best = math.inf * side
         for a, b0, lim in zip(self.q1[k], self.q2[k], self.alim):
             b = b0 * u
             if abs(a) < 1e-12:
                 if abs(b) > lim:
-                    return -math.inf
+                    return -math.inf * side
                 continue
             p, q = (-lim - b) / a, (lim - b) / a
             if p > q:
                 p, q = q, p
-            hi = min(hi, q)
+            best = min(best, q) if side > 0 else max(best, p)
         if self.tool is not None:
             A, B, C = self.tool[0][k], self.tool[1][k] * u, self.tool[2][k] * u * u - self.a2
             if A < 1e-12:
                 if C > 0:
-                    return -math.inf
+                    return -math.inf * side
             else:
                 disc = B * B - 4 * A * C
                 if disc < 0:
-                    return -math.inf
-                hi = min(hi, (-B + math.sqrt(disc)) / (2 * A))
-        return hi
-
-    def lower(self, k: int, u: float) -> float:
-        """The least s'' at grid point ``k`` with s'^2 = ``u`` (inf: none is feasible)."""
-        lo = -math.inf
-        for a, b0, lim in zip(self.q1[k], self.q2[k], self.alim):
-            b = b0 * u
-            if abs(a) < 1e-12:
-                if abs(b) > lim:
-                    return math.inf
-                continue
-            p, q = (-lim - b) / a, (lim - b) / a
-            if p > q:
-                p, q = q, p
-            lo = max(lo, p)
-        if self.tool is not None:
-            A, B, C = self.tool[0][k], self.tool[1][k] * u, self.tool[2][k] * u * u - self.a2
-            if A < 1e-12:
-                if C > 0:
-                    return math.inf
-            else:
-                disc = B * B - 4 * A * C
-                if disc < 0:
-                    return math.inf
-                lo = max(lo, (-B - math.sqrt(disc)) / (2 * A))
-        return lo
+                    return -math.inf * side
+                root = (-B + side * math.sqrt(disc)) / (2 * A)
+                best = min(best, root) if side > 0 else max(best, root)
+        return best
 
 
 def topp_speed(g: np.ndarray, umax: np.ndarray, q1: np.ndarray, q2: np.ndarray, alim: np.ndarray,
@@ -248,11 +226,11 @@ def topp_speed(g: np.ndarray, umax: np.ndarray, q1: np.ndarray, q2: np.ndarray, 
     cap = umax.tolist()
     fwd = [0.0] * n
     for k in range(n - 1):
-        hi = at.upper(k, fwd[k])
+        hi = at.bound(k, fwd[k], +1)
         fwd[k + 1] = min(cap[k + 1], max(0.0, fwd[k] + 2 * du[k] * max(hi, 0.0)))
     bwd = [0.0] * n
     for k in range(n - 1, 0, -1):
-        lo = at.lower(k, bwd[k])
+        lo = at.bound(k, bwd[k], -1)
         bwd[k - 1] = min(cap[k - 1], max(0.0, bwd[k] + 2 * du[k - 1] * max(-lo, 0.0)))
     return np.sqrt(np.maximum(np.minimum(fwd, bwd), 0.0))
 
