@@ -203,3 +203,24 @@ def test_fixed_end_is_never_moved():
                 if m.op == "CO_IV" and m.raw.end == (0, "E_l"))
     with pytest.raises(NotRealizable, match="fixes"):
         realize(lay, move, fixed=frozenset({(0, "E_l")}))
+
+
+def test_a_bight_of_a_loop_is_laid_across_the_loop_s_other_side():
+    # CO_II with both crossings on one segment: the loop an end made is folded, a bight of one
+    # side laid across the other (it bends round, so the bight's legs can cross it)
+    s0 = State.parse("E_l - E_r")
+    (m1,) = [m for m in s0.moves(uncrossing=False, crossing=True)
+             if m.op == "CO_IV" and m.result.text == "E_l - C1l+ - C1u+ - E_r" and m.raw.end == (0, "E_r")]
+    (m2,) = [m for m in m1.result.moves(uncrossing=False, crossing=True)
+             if m.op == "CO_II" and m.raw.segments == (1, 1) and m.raw.over
+             and m.result.text == "E_l - C1l+ - C2u+ - C3u- - C3l- - C2l+ - C1u+ - E_r"]
+    lay = Layout(straight(["r"], ["rope"], [0.8], [0.006]))
+    first, second = realize_plan(lay, [m1, m2])
+    _check_layout(second.after, m2.result)
+    m = second.manipulation
+    assert m.family == "bight" and m.level == "over"
+    # the part crossed stayed where it lay: outside the lifted span, at least FOLD_GAP from it
+    from knotlang.ir.realize import FOLD_GAP
+
+    lo, hi = m.moving
+    assert not (lo - FOLD_GAP <= m.target[1] <= hi + FOLD_GAP)

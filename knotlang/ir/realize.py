@@ -738,14 +738,14 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     gripper ends: destinations are kept only when each tied leg's straight stretch
     crosses the other strand once and nothing else, and the legs do not cross.
     A leg ending at a free end trails along the path, across the strand where the
-    gripper crossed it.
+    gripper crossed it. The two segments may be one: the bight is then laid across a part of
+    its own segment that its legs leave where it lies (at least :data:`FOLD_GAP` away).
     """
     from .rope_model import leave_point
 
     raw = move.raw
     a, b = raw.segments
-    if a == b:
-        return
+    folded = a == b  # a bight of a segment laid across another part of the same segment
     dg = fr.lay.state.diagram
     movable = move.source.movable
     # the planned crossings put ``a`` on top: carry it over ``b`` (front), or ``b`` under it (rear)
@@ -772,6 +772,8 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                 continue  # no leg tied down: that strand is carried by its end (another family)
             gpt = X[k]
             for fb, s_x, side, f_here, f_there, P, v in _crossing_sides(fr, xc, x0, x1, fracs, gpt, 0.015):
+                if folded and abs(s_x - sg) < 2 * FOLD_GAP:
+                    continue
                 if f_here in shared:
                     for ang in (90.0, 65.0, 115.0, 45.0, 135.0):
                         u = math.cos(math.radians(ang)) * v - side * math.sin(math.radians(ang)) * _perp(v)
@@ -780,8 +782,15 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                             if fr.lay.region_at(dest) != f_there:
                                 continue
                             legs, lo_s, hi_s = [], 0.0, fr.shape.lengths[mc]
+                            # folded towards a free end: that leg hangs too (friction keeps the rope
+                            # beyond it, the part to cross, where it lies)
+                            hang = None
+                            if folded and (lo if s_x < sg else hi) is None:
+                                hang = "E_l" if s_x < sg else "E_r"
                             try:
-                                for pin in (lo, hi):
+                                for towards, pin in (("E_l", lo), ("E_r", hi)):
+                                    if pin is None and hang == towards:
+                                        pin = 0 if towards == "E_l" else len(X) - 1  # the free end
                                     if pin is None:
                                         continue
                                     step_ = -1 if pin < k else 1
@@ -794,10 +803,12 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                                         hi_s = k * h + sig
                             except RopeTaut:
                                 continue
-                            if lo is None:
+                            if lo is None and hang != "E_l":
                                 lo_s = 0.0
-                            if hi is None:
+                            if hi is None and hang != "E_r":
                                 hi_s = fr.shape.lengths[mc]
+                            if folded and lo_s - FOLD_GAP <= s_x <= hi_s + FOLD_GAP:
+                                continue  # the part to cross would be lifted with the bight
                             skip = (mc, lo_s - 1e-6, hi_s + 1e-6)
                             ok = True
                             for q in legs:
@@ -812,7 +823,13 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                             path = kpo_path(gpt, start, P, u, dest)
                             yield Manipulation("bight", mc, k, (), tuple(anchors), None, level,
                                                path, P, u, dest, (xc, s_x),
-                                               {"position": fb, "grasp": fa, "argument": ang, "depth": d})
+                                               {"position": fb, "grasp": fa, "argument": ang, "depth": d},
+                                               hang=hang, moving=(lo_s, hi_s) if folded else None)
+
+
+#: for a bight laid across its own segment: the rope it is laid across stays this far (m) from the
+#: lifted part (its legs' leave points)
+FOLD_GAP = 0.03
 
 
 def _double_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
@@ -1168,8 +1185,10 @@ def _guarded(gen: Iterator[Manipulation]) -> Iterator[Manipulation]:
 
 def _co2_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     a, b = move.raw.segments
-    if a == b:  # a bight of a strand pushed across the same strand crosses it once: carry the end
+    if a == b:  # across its own segment: its end carried across and back, else a bight of it laid
+        # across a part that bends round (a straight part's bight legs cannot cross it)
         yield from _double_candidates(fr, move, step)
+        yield from _bight_candidates(fr, move, step)
     else:
         yield from _interleave(_double_candidates(fr, move, step), _bight_candidates(fr, move, step))
 
