@@ -322,9 +322,13 @@ def test_yamakawa_one_rope_knots_unravel_from_the_end(stem):
         assert s is not None and s.realizable
         n += 1
     assert n == recipe(stem).final.n_crossings
-    if stem == "stevedore":
-        skills = [st.step.skill for st in recipe(stem).steps]
-        assert skills[0] == "loop production" and set(skills[1:]) == {"rope moving"}
+    if stem in ("stevedore", "figure-eight"):
+        # made "in the same way" as the overhand: a loop, then the end carried over strands by the
+        # arm (rope moving) and passed under them between the fingers (rope permutation)
+        steps = recipe(stem).steps
+        assert steps[0].step.skill == "loop production"
+        for st in steps[1:]:
+            assert st.step.skill == ("rope moving" if st.move.raw.over else "rope permutation"), st.step
 
 
 def test_yamakawa_half_hitch_on_an_object():
