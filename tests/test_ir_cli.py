@@ -165,4 +165,4 @@ def test_an_end_without_rope_enough_is_refused_saying_how_much_it_has(capsys, tm
     rope, gap = (float(x) for x in re.search(r"the end has ([\d.]+) m of rope past its last crossing, and "
                                              r"the segment it must cross lies ([\d.]+) m from there", head).groups())
     assert rope < gap + 0.06 and 0.0 < rope < 0.35
-    assert "hint: give the rope more length" in err
+    assert "hint: the steps before used the end's rope up" in err and "`at`" in err

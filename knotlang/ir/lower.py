@@ -168,8 +168,8 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
         hint = ("give `at`, `angle` or `length` to steer it, or change the steps before so they leave "
                 "more room")
         if e.short:
-            hint = ("give the rope more length, or leave more of it on the end in the steps before (their "
-                    "`length`: the rope past the crossing each makes)")
+            hint = ("the steps before used the end's rope up: have them cross nearer the knot (`at`) or "
+                    "leave more rope past each crossing (`length`), or give the rope more length")
         if e.rear and node is not None:
             if node.skill == "rope moving" and "rope permutation" not in options.front:
                 hint = ("write the step with `permute`: rope permutation passes one strand under the "
