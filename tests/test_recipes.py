@@ -322,7 +322,7 @@ def test_yamakawa_one_rope_knots_unravel_from_the_end(stem):
         assert s is not None and s.realizable
         n += 1
     assert n == recipe(stem).final.n_crossings
-    if stem in ("stevedore", "figure-eight"):
+    if stem in ("stevedore", "figure-eight", "double-overhand"):
         # made "in the same way" as the overhand: a loop, then the end carried over strands by the
         # arm (rope moving) and passed under them between the fingers (rope permutation)
         steps = recipe(stem).steps

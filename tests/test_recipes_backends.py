@@ -17,7 +17,8 @@ RECIPES = sorted((ROOT / "recipes").glob("*.knot"))
 BACKENDS = ("scara", "dual-arm", "hand")
 #: (recipe, backend) pairs that compile and verify today (a regression guard)
 COMPILES = {("overhand", "scara"), ("overhand", "dual-arm"), ("overhand", "hand"), ("figure-eight", "hand"),
-            ("half-hitch", "hand"), ("granny", "hand"), ("square", "hand"), ("stevedore", "hand")}
+            ("half-hitch", "hand"), ("granny", "hand"), ("square", "hand"), ("stevedore", "hand"),
+            ("double-overhand", "hand")}
 
 
 _LOWERED: dict = {}
