@@ -23,7 +23,7 @@ from . import schema as S
 from .geometry import LIFT_HEIGHT, kpo_cubic
 from .kdata import kdata, point_at
 from .layout import Layout
-from .realize import CARRY_REACH, TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
+from .realize import SEARCHES, TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
 from .rope_model import SPACING, straight
 
 NOT_REALIZABLE = "I100"
@@ -72,7 +72,7 @@ def _diag(code: str, message: str, span, hint: str | None = None) -> Diagnostic:
 
 #: drags for a whole recipe, as a multiple of ``Options.drags`` (both start layouts and every
 #: plan of a declarative recipe share it: the work stays bounded however many plans there are)
-RECIPE_DRAGS = 4
+RECIPE_DRAGS = 6
 
 
 def lower(checked, file: str = "<input>", text: str | None = None, options: Options = Options(),
@@ -140,8 +140,8 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
         if progress is not None:
             def tell(msg: str, k: int = k) -> None:
                 progress(f"plan {k + 1}/{len(plans)}: {msg}" if len(plans) > 1 else msg)
-        # each start layout with short carries, then with long ones (realize.CARRY_REACH)
-        for reach, lay0 in ((r, lay) for r in CARRY_REACH for lay in starts):
+        # each start layout with short carries, then long ones, then short ones near the knot
+        for (reach, near), lay0 in ((sr, lay) for sr in SEARCHES for lay in starts):
             if pool[0] <= 0:
                 break
             given = min(options.drags, pool[0])  # one search at most options.drags, all of them the pool
@@ -151,7 +151,8 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                                         progress=tell,
                                         finish=lambda lay: _short_end(lay, fixed_ends, names),
                                         front=[(node.skill if node else skill_of(None, mv.op)) in options.front
-                                               for node, mv in zip(plan_syntax, plan_moves)], reach=reach)
+                                               for node, mv in zip(plan_syntax, plan_moves)], reach=reach,
+                                        near=near)
                 break
             except PlanNotRealizable as e:  # report the plan and start that got furthest
                 if failed is None or e.index > failed.index:

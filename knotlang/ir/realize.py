@@ -59,6 +59,10 @@ TOTAL = 1500
 #: first; the longer reach is the search's second try, for knots whose later tucks need the rope
 #: that a short carry leaves in the standing part
 CARRY_REACH = (0.3, 0.45)
+#: the searches a plan is given in turn, ``(reach, near)``: short carries with cross points near the
+#: grasped end first, then long carries, then short ones with cross points near the rope's last
+#: crossing (the knot: a carry from there uses the least rope, which a knot with many tucks needs)
+SEARCHES = ((CARRY_REACH[0], "grasp"), (CARRY_REACH[1], "grasp"), (CARRY_REACH[0], "anchor"))
 #: most candidates looked at for one move
 GENERATED = 2500
 
@@ -139,11 +143,13 @@ def new_sign(move: Move) -> int:
 class _Frame:
     """A layout plus the fixed ends, answering anchor and side questions."""
 
-    def __init__(self, layout: Layout, fixed: frozenset[tuple[int, str]], reach: float = CARRY_REACH[0]):
+    def __init__(self, layout: Layout, fixed: frozenset[tuple[int, str]], reach: float = CARRY_REACH[0],
+                 near: str = "grasp"):
         self.lay = layout
         self.shape = layout.shape
         self.fixed = fixed
         self.reach = reach  # how far past the cross point an end may be carried into open room
+        self.near = near  # cross points nearest the grasped end ("grasp") or its anchor ("anchor") first
 
     def h(self, c: int) -> float:
         return self.shape.spacing(c)
@@ -513,7 +519,8 @@ def _taut_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
             continue
         reach = fr.lay.ray_reach(A, rays, skip, near=1e-6)
         gpt = fr.shape.xy[c][k]
-        for f, s_x, side, f_there, P, v, dirs in _cross_points(fr, move, xc, x0, x1, fracs, angles, gpt):
+        for f, s_x, side, f_there, P, v, dirs in _cross_points(fr, move, xc, x0, x1, fracs, angles,
+                                                               A if fr.near == "anchor" else gpt):
             for ang, u in dirs:
                 depths = (max(0.01, wanted - tail),) if wanted is not None else _depths(fr, P, u, tail, (xc, s_x))[:3]
                 for d in depths:
@@ -676,7 +683,8 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
         if base is not None and xc == c and x1 > skip[1] and x0 < skip[2]:
             continue  # the segment to cross is the one drawn straight
         reach = abs(k - anchors[0]) * h if anchors else math.inf
-        for f, s_x, side, f_there, P, v, dirs in _cross_points(fr, move, xc, x0, x1, fracs, angles, gpt):
+        near = origin if fr.near == "anchor" and origin is not None else gpt
+        for f, s_x, side, f_there, P, v, dirs in _cross_points(fr, move, xc, x0, x1, fracs, angles, near):
             n_in = side * _perp(v)  # from the target into the end's face
             if origin is not None and not own:
                 if float(np.hypot(*(P - origin))) > reach:
@@ -1472,7 +1480,7 @@ def _check(lay: Layout, move: Move, fixed: frozenset[tuple[int, str]]):
 def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]] = frozenset(),
                  budget: int = BUDGET, tally: Tally | None = None,
                  pool: list[int] | None = None, front: bool = False,
-                 reach: float = CARRY_REACH[0]) -> Iterator[Realized]:
+                 reach: float = CARRY_REACH[0], near: str = "grasp") -> Iterator[Realized]:
     """Every candidate manipulation whose dragged rope projects to ``move.result`` and
     whose layout is acceptable, in batches of :data:`CHOICES`, best first in a batch.
 
@@ -1481,8 +1489,8 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
     ``(component, "E_l"|"E_r")``. ``tally`` counts what was tried; ``pool``, a
     one-item list, is a budget of drags shared with other searches (decremented).
     ``front``: only manipulations whose carried part passes *over* what it crosses
-    (a gripper above the table: Wakamatsu's front approach). ``reach``: see
-    :data:`CARRY_REACH`.
+    (a gripper above the table: Wakamatsu's front approach). ``reach``, ``near``: see
+    :data:`SEARCHES`.
     """
     family = _check(lay, move, fixed)
     tally = tally if tally is not None else Tally()
@@ -1496,7 +1504,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             tally.rigid = lay.shape.names[crossed]
         else:
             tally.tip_gap = _tip_gap(lay, move)
-    fr = _Frame(lay, fixed, reach)
+    fr = _Frame(lay, fixed, reach, near)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
     batch: list[tuple[float, int, Manipulation, Layout]] = []
     for m in _guarded(family(fr, move, step)):
@@ -1607,7 +1615,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
                  finish: Callable[[Layout], str | None] | None = None,
                  front: Sequence[bool] | None = None, pool: list[int] | None = None,
                  progress: Callable[[str], None] | None = None,
-                 reach: float = CARRY_REACH[0]) -> list[Realized]:
+                 reach: float = CARRY_REACH[0], near: str = "grasp") -> list[Realized]:
     """Realize every move in turn, each from the layout the previous one left.
 
     A step that cannot be realized sends the search back to try another layout of
@@ -1617,7 +1625,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
     ``None``): a rejected one sends the search back the same way. ``front[i]``:
     step ``i`` must be done from the front (see :func:`realizations`). ``pool``: a one-item
     list of drags left, shared with other searches (``total`` when not given); ``progress``
-    hears which step is being tried; ``reach``: see :data:`CARRY_REACH`. Raises
+    hears which step is being tried; ``reach``, ``near``: see :data:`SEARCHES`. Raises
     :class:`PlanNotRealizable` naming the furthest step that failed and why.
     """
     steps = list(steps) if steps is not None else [None] * len(moves)
@@ -1643,7 +1651,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
         found = False
         try:
             for n, r in enumerate(realizations(here, moves[i], steps[i], fixed, budget, tally, pool,
-                                               front[i], reach)):
+                                               front[i], reach, near)):
                 found = True
                 left[0] -= 1
                 rest = go(i + 1, r.after)
