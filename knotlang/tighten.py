@@ -379,7 +379,7 @@ def tighten(state: State, *, max_alternatives: int = 8) -> Tightening:
     for c in ropes:
         for end in ("E_l", "E_r"):
             if dg.end_face(c, end) != faces[c]:
-                g = dg.seg_base[c] + (0 if end == "E_l" else len(state.word[c]))
+                g = dg.end_segment(c, end)
                 steps.append(f"terminal segment {name(g)} ({end}) is an inner segment: it lies in "
                              f"face {dg.end_face(c, end)}, not in the outer face {faces[c]}, so it "
                              "cannot be pulled away without the rope crossing itself (the method "

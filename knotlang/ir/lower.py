@@ -376,7 +376,7 @@ def _object_level(r: Realized, mv: TMove, L: float) -> S.ObjectLevel:
     if mv.op == "CO_IV":
         c, end = raw.end
         terminal = "end_terminal" if end == "E_r" else "start_terminal"
-        g = dg.global_index(c, len(res.word[c]) if end == "E_r" else 0)
+        g = dg.end_segment(c, end)
         length = after.span(g).length / L
         direction = "over" if raw.over else "under"
     elif mv.op == "CO_I":  # the language's `at` and `size` of a loop (realize.loop_place)
@@ -581,8 +581,8 @@ def _short_end(lay: Layout, fixed_ends: set, names: list[str]) -> str | None:
         if lay.shape.kinds[c] != "rope" or not comp:
             continue
         need = PULL_GRASP + lay.shape.diameters[c]
-        for end, g in (("E_l", dg.global_index(c, 0)), ("E_r", dg.global_index(c, len(comp)))):
-            left = lay.span(g).length
+        for end in ("E_l", "E_r"):
+            left = lay.span(dg.end_segment(c, end)).length
             if (c, end) not in fixed_ends and left < need:
                 return (f"it leaves {names[c]}.{end} only {left * 1000:.0f} mm of rope beyond the knot "
                         f"(at least {need * 1000:.0f} mm to grasp it)")

@@ -269,12 +269,12 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
             angle = min(angle, math.degrees(math.acos(min(1.0, cosang))))
     slack = math.inf  # the shortest free end: either may be the one the next moves (or the pull) need
     dg = lay.state.diagram
-    for c, comp in enumerate(lay.state.word):
+    for c in range(len(lay.state.word)):
         if not lay.state.components[c].movable:
             continue
-        for end, g in (("E_l", dg.global_index(c, 0)), ("E_r", dg.global_index(c, len(comp)))):
+        for end in ("E_l", "E_r"):
             if (c, end) not in fixed:
-                slack = min(slack, lay.span(g).length)
+                slack = min(slack, lay.span(dg.end_segment(c, end)).length)
     slack = 0.0 if slack == math.inf else slack
     end_room = math.inf  # rigid objects only: a rope's free end is the slack term's business
     for c, vs in enumerate(lay.visit_s):
@@ -476,7 +476,7 @@ def _taut_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     c, end = raw.end
     over = bool(raw.over)
     dg = fr.lay.state.diagram
-    g_t = dg.global_index(c, 0 if end == "E_l" else len(move.source.word[c]))
+    g_t = dg.end_segment(c, end)
     xc, x0, x1 = fr.interval(raw.segments[0])
     if xc == c and raw.segments[0] == g_t:
         return
@@ -629,7 +629,7 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     c, end = raw.end
     over = bool(raw.over)
     dg = fr.lay.state.diagram
-    g_t = dg.global_index(c, 0 if end == "E_l" else len(move.source.word[c]))
+    g_t = dg.end_segment(c, end)
     tc, t0, t1 = fr.interval(g_t)
     xc, x0, x1 = fr.interval(raw.segments[0])
     h = fr.h(c)
@@ -1225,7 +1225,7 @@ def _strand_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     g_x = raw.segments[0]
     dg = fr.lay.state.diagram
     xc, x0, x1 = fr.interval(g_x)
-    g_t = dg.global_index(c, 0 if end == "E_l" else len(move.source.word[c]))
+    g_t = dg.end_segment(c, end)
     tc, t0, t1 = fr.interval(g_t)
     if not move.source.movable[xc] or (xc == c and g_x == g_t):
         return
@@ -1288,7 +1288,7 @@ def _strand_end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulatio
     if raw.over or raw.end is None:
         return
     c, end = raw.end
-    g_t = move.source.diagram.global_index(c, 0 if end == "E_l" else len(move.source.word[c]))
+    g_t = move.source.diagram.end_segment(c, end)
     for twin in move.source.moves(uncrossing=False, crossing=True):
         tr = twin.raw
         if (twin.op != "CO_IV" or not tr.over or tr.end is None or tr.end == raw.end or tr.end in fr.fixed
@@ -1546,16 +1546,16 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
     for _, n, mm, aa in sorted(batch, key=lambda t: (t[0], t[1])):
         yield Realized(mm, lay, aa, n)
     if tally.seen == 0 and move.op == "CO_IV" and move.raw.end is not None and not tally.end_under:
-        tally.short_end = _short_end(lay, move)
+        tally.short_end = _end_out_of_rope(lay, move)
 
 
-def _short_end(lay: Layout, move: Move) -> tuple[float, float] | None:
+def _end_out_of_rope(lay: Layout, move: Move) -> tuple[float, float] | None:
     """For a CO_IV with no candidate at all: the rope the end has past its last crossing (or its
     clamp) and how far the segment to cross lies from that point, when the rope is too short to
     carry the end across it with some to spare (else ``None``: the want of room is elsewhere)."""
     c, end = move.raw.end
     dg = lay.state.diagram
-    g_t = dg.global_index(c, 0 if end == "E_l" else len(move.source.word[c]))
+    g_t = dg.end_segment(c, end)
     if move.raw.segments[0] == g_t:
         return None  # the end laid across its own terminal segment
     term = lay.span(g_t)

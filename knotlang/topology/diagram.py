@@ -245,12 +245,14 @@ class Diagram:
                 d = self.sigma[d ^ 1]
         return out
 
+    def end_segment(self, component: int, end: str) -> int:
+        """The global index of a component's terminal segment at ``E_l`` or ``E_r``."""
+        return self.seg_base[component] + (0 if end == "E_l" else len(self.word[component]))
+
     def end_face(self, component: int, end: str) -> int:
         """The face around ``E_l`` or ``E_r`` of a component."""
-        if end == "E_l":
-            return self.face_of[2 * self.seg_base[component]]
-        last = self.seg_base[component] + len(self.word[component])
-        return self.face_of[2 * last + 1]
+        g = self.end_segment(component, end)
+        return self.face_of[2 * g] if end == "E_l" else self.face_of[2 * g + 1]
 
     @property
     def outer_face(self) -> int:

@@ -148,8 +148,7 @@ def _usage(spline_q: CubicSpline, joint_limits: Sequence[JointLimits],
         for order, limit, kind in ((1, cart.velocity, "velocity"), (2, cart.acceleration, "acceleration"),
                                    (3, cart.jerk, "jerk")):
             if len(t_u) > order:
-                # divided_differences(t_u, tool points, order): one step on from the order before
-                diff = (diff[1:] - diff[:-1]) / (t_u[order:] - t_u[:-order])[:, None] * order
+                diff = next_difference(t_u, diff, order)  # divided_differences, one order at a time
                 dd = (_row_norms(diff) / limit) ** (1.0 / order)
                 r = np.zeros(len(t_u))
                 for o in range(order + 1):
@@ -206,8 +205,13 @@ def divided_differences(t: np.ndarray, x: np.ndarray, order: int) -> np.ndarray:
     """
     d = np.asarray(x, dtype=float)
     for k in range(1, order + 1):
-        d = (d[1:] - d[:-1]) / (t[k:] - t[:-k])[:, None] * k
+        d = next_difference(t, d, k)
     return d
+
+
+def next_difference(t: np.ndarray, d: np.ndarray, k: int) -> np.ndarray:
+    """The ``k``-th divided differences (times ``k!``) from the ``k - 1``-th ones, ``d``."""
+    return (d[1:] - d[:-1]) / (t[k:] - t[:-k])[:, None] * k
 
 
 def sample_times(duration: float, period: float, density: int = 1) -> np.ndarray:
