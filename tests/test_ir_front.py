@@ -133,3 +133,15 @@ def test_end_under_a_free_strand_is_done_by_carrying_that_strand_s_end_over(firs
     assert carry.approach == "front"
     # the carried point lies on E_l's side of the old crossing: E_l's end was carried
     assert carry.arc_length < doc.steps[0].kdata_after.components[0].length / 2
+
+
+def test_a_refusal_counts_the_candidates_left_out_before_dragging():
+    """An I100 that says "0 candidate paths tried" must not hide the paths that were drawn and
+    rejected by the cheap tests (meeting other rope on the way): the user is told how many."""
+    from knotlang.ir.realize import Tally
+
+    msg = Tally(seen=7, tried=2, wrong=2).reason()
+    assert "2 candidate paths tried" in msg
+    assert "2 give another crossing state" in msg
+    assert "5 more left out before dragging" in msg
+    assert "left out" not in Tally(seen=3, tried=3, wrong=3).reason()

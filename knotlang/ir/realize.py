@@ -1424,8 +1424,13 @@ class Tally:
         if self.short_end is not None:
             short = (f"; the end has {self.short_end[0]:.2f} m of rope past its last crossing, and the segment "
                      f"it must cross lies {self.short_end[1]:.2f} m from there")
+        unsent = self.seen - self.tried
+        if unsent > 0:  # (the cheap tests of _path_ok, before any drag)
+            why.append(f"{unsent} more left out before dragging: the gripper's path would meet other rope, "
+                       "reach farther from a held point than the rope between them, or lay the rope "
+                       "across strands the move must not cross")
         return (f"no path realizes it: {self.tried} candidate path{'s' if self.tried != 1 else ''} tried"
-                + (f" ({', '.join(why)})" if why else "") + rear + short)
+                + (f" ({'; '.join(why) if unsent > 0 else ', '.join(why)})" if why else "") + rear + short)
 
 
 #: a loop's middle may lie this far (fraction of its segment) from the step's ``at``
