@@ -141,7 +141,7 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
             def tell(msg: str, k: int = k) -> None:
                 progress(f"plan {k + 1}/{len(plans)}: {msg}" if len(plans) > 1 else msg)
         # each start layout with short carries, then long ones, then short ones near the knot
-        for (reach, near), lay0 in ((sr, lay) for sr in SEARCHES for lay in starts):
+        for search, lay0 in ((sr, lay) for sr in SEARCHES for lay in starts):
             if pool[0] <= 0:
                 break
             given = min(options.drags, pool[0])  # one search at most options.drags, all of them the pool
@@ -151,8 +151,8 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                                         progress=tell,
                                         finish=lambda lay: _short_end(lay, fixed_ends, names),
                                         front=[(node.skill if node else skill_of(None, mv.op)) in options.front
-                                               for node, mv in zip(plan_syntax, plan_moves)], reach=reach,
-                                        near=near)
+                                               for node, mv in zip(plan_syntax, plan_moves)],
+                                        search=search)
                 break
             except PlanNotRealizable as e:  # report the plan and start that got furthest
                 if failed is None or e.index > failed.index:

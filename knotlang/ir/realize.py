@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from typing import Callable, Iterator, Sequence
+from typing import Callable, Iterator, NamedTuple, Sequence
 
 import numpy as np
 
@@ -59,10 +59,19 @@ TOTAL = 1500
 #: first; the longer reach is the search's second try, for knots whose later tucks need the rope
 #: that a short carry leaves in the standing part
 CARRY_REACH = (0.3, 0.45)
-#: the searches a plan is given in turn, ``(reach, near)``: short carries with cross points near the
-#: grasped end first, then long carries, then short ones with cross points near the rope's last
-#: crossing (the knot: a carry from there uses the least rope, which a knot with many tucks needs)
-SEARCHES = ((CARRY_REACH[0], "grasp"), (CARRY_REACH[1], "grasp"), (CARRY_REACH[0], "anchor"))
+
+
+class Search(NamedTuple):
+    """How one search of a plan places its carries."""
+
+    reach: float  # how far past the cross point an end may be carried into open room (m)
+    near: str  # cross points nearest the grasped end ("grasp") or its anchor ("anchor") first
+
+
+#: the searches a plan is given in turn: short carries with cross points near the grasped end
+#: first, then long carries, then short ones with cross points near the rope's last crossing (the
+#: knot: a carry from there uses the least rope, which a knot with many tucks needs)
+SEARCHES = (Search(CARRY_REACH[0], "grasp"), Search(CARRY_REACH[1], "grasp"), Search(CARRY_REACH[0], "anchor"))
 #: most candidates looked at for one move
 GENERATED = 2500
 
@@ -143,13 +152,11 @@ def new_sign(move: Move) -> int:
 class _Frame:
     """A layout plus the fixed ends, answering anchor and side questions."""
 
-    def __init__(self, layout: Layout, fixed: frozenset[tuple[int, str]], reach: float = CARRY_REACH[0],
-                 near: str = "grasp"):
+    def __init__(self, layout: Layout, fixed: frozenset[tuple[int, str]], search: Search = SEARCHES[0]):
         self.lay = layout
         self.shape = layout.shape
         self.fixed = fixed
-        self.reach = reach  # how far past the cross point an end may be carried into open room
-        self.near = near  # cross points nearest the grasped end ("grasp") or its anchor ("anchor") first
+        self.reach, self.near = search
 
     def h(self, c: int) -> float:
         return self.shape.spacing(c)
@@ -268,6 +275,7 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
             cosang = abs(float(dirs[0] @ dirs[1]))
             angle = min(angle, math.degrees(math.acos(min(1.0, cosang))))
     slack = math.inf  # the shortest free end: either may be the one the next moves (or the pull) need
+    loop = math.inf
     dg = lay.state.diagram
     for c in range(len(lay.state.word)):
         if not lay.state.components[c].movable:
@@ -275,17 +283,14 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
         for end in ("E_l", "E_r"):
             if (c, end) not in fixed:
                 slack = min(slack, lay.span(dg.end_segment(c, end)).length)
+        for seg in lay.state.segments(c):
+            if seg.start is not None and seg.start == seg.end:
+                loop = min(loop, lay.span(dg.global_index(c, seg.index)).length)
     slack = 0.0 if slack == math.inf else slack
     end_room = math.inf  # rigid objects only: a rope's free end is the slack term's business
     for c, vs in enumerate(lay.visit_s):
         if vs and lay.shape.kinds[c] != "rope":
             end_room = min(end_room, min(vs), lay.shape.lengths[c] - max(vs))
-    loop = math.inf
-    for c in range(len(lay.state.word)):
-        if lay.state.components[c].movable:
-            for seg in lay.state.segments(c):
-                if seg.start is not None and seg.start == seg.end:
-                    loop = min(loop, lay.span(dg.global_index(c, seg.index)).length)
     return Quality(sep, spacing, angle, slack, end_room, loop)
 
 
@@ -1424,13 +1429,13 @@ class Tally:
         if self.short_end is not None:
             short = (f"; the end has {self.short_end[0]:.2f} m of rope past its last crossing, and the segment "
                      f"it must cross lies {self.short_end[1]:.2f} m from there")
-        unsent = self.seen - self.tried
-        if unsent > 0:  # (the cheap tests of _path_ok, before any drag)
-            why.append(f"{unsent} more left out before dragging: the gripper's path would meet other rope, "
-                       "reach farther from a held point than the rope between them, or lay the rope "
-                       "across strands the move must not cross")
+        counts = [", ".join(why)] if why else []
+        if self.seen > self.tried:  # (the cheap tests of _path_ok, before any drag)
+            counts.append(f"{self.seen - self.tried} more left out before dragging: the gripper's path would "
+                          "meet other rope, reach farther from a held point than the rope between them, or "
+                          "lay the rope across strands the move must not cross")
         return (f"no path realizes it: {self.tried} candidate path{'s' if self.tried != 1 else ''} tried"
-                + (f" ({'; '.join(why) if unsent > 0 else ', '.join(why)})" if why else "") + rear + short)
+                + (f" ({'; '.join(counts)})" if counts else "") + rear + short)
 
 
 #: a loop's middle may lie this far (fraction of its segment) from the step's ``at``
@@ -1485,7 +1490,7 @@ def _check(lay: Layout, move: Move, fixed: frozenset[tuple[int, str]]):
 def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]] = frozenset(),
                  budget: int = BUDGET, tally: Tally | None = None,
                  pool: list[int] | None = None, front: bool = False,
-                 reach: float = CARRY_REACH[0], near: str = "grasp") -> Iterator[Realized]:
+                 search: Search = SEARCHES[0]) -> Iterator[Realized]:
     """Every candidate manipulation whose dragged rope projects to ``move.result`` and
     whose layout is acceptable, in batches of :data:`CHOICES`, best first in a batch.
 
@@ -1494,7 +1499,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
     ``(component, "E_l"|"E_r")``. ``tally`` counts what was tried; ``pool``, a
     one-item list, is a budget of drags shared with other searches (decremented).
     ``front``: only manipulations whose carried part passes *over* what it crosses
-    (a gripper above the table: Wakamatsu's front approach). ``reach``, ``near``: see
+    (a gripper above the table: Wakamatsu's front approach). ``search``: one of
     :data:`SEARCHES`.
     """
     family = _check(lay, move, fixed)
@@ -1509,7 +1514,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             tally.rigid = lay.shape.names[crossed]
         else:
             tally.tip_gap = _tip_gap(lay, move)
-    fr = _Frame(lay, fixed, reach, near)
+    fr = _Frame(lay, fixed, search)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
     batch: list[tuple[float, int, Manipulation, Layout]] = []
     for m in _guarded(family(fr, move, step)):
@@ -1620,7 +1625,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
                  finish: Callable[[Layout], str | None] | None = None,
                  front: Sequence[bool] | None = None, pool: list[int] | None = None,
                  progress: Callable[[str], None] | None = None,
-                 reach: float = CARRY_REACH[0], near: str = "grasp") -> list[Realized]:
+                 search: Search = SEARCHES[0]) -> list[Realized]:
     """Realize every move in turn, each from the layout the previous one left.
 
     A step that cannot be realized sends the search back to try another layout of
@@ -1630,7 +1635,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
     ``None``): a rejected one sends the search back the same way. ``front[i]``:
     step ``i`` must be done from the front (see :func:`realizations`). ``pool``: a one-item
     list of drags left, shared with other searches (``total`` when not given); ``progress``
-    hears which step is being tried; ``reach``, ``near``: see :data:`SEARCHES`. Raises
+    hears which step is being tried; ``search``: one of :data:`SEARCHES`. Raises
     :class:`PlanNotRealizable` naming the furthest step that failed and why.
     """
     steps = list(steps) if steps is not None else [None] * len(moves)
@@ -1656,7 +1661,7 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
         found = False
         try:
             for n, r in enumerate(realizations(here, moves[i], steps[i], fixed, budget, tally, pool,
-                                               front[i], reach, near)):
+                                               front[i], search)):
                 found = True
                 left[0] -= 1
                 rest = go(i + 1, r.after)
