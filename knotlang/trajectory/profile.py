@@ -96,18 +96,18 @@ class Chain:
         return float(sum(p.length for p in self.parts))
 
     @cached_property
-    def _table(self) -> dict[str, Any] | None:
+    def _table(self) -> dict[str, Any]:
         """Every part's phases, one after another (7 per part), with part start times and arc lengths.
 
         Built once so that :meth:`__call__` evaluates all parts in one pass
         (the speed-limit search evaluates a chain on grids of thousands of
         points, many times) with exactly the arithmetic of :meth:`Profile1D.__call__`.
-        None unless every part has seven phases with sorted starts (no negative phase
-        duration, which ruckig does not give): then each part is evaluated on its own.
+        Every part is a :class:`Profile1D` as this module makes them (ruckig's or all zero):
+        seven phases, none of negative duration, so the phase starts are sorted.
         """
         ps = self.parts
-        if not ps or any(len(p.durations) != 7 or np.any(np.diff(p.starts) < 0) for p in ps):
-            return None
+        if any(len(p.durations) != 7 or np.any(p.durations < 0) for p in ps):
+            raise ValueError("a chain's parts must be seven-phase profiles with no negative phase duration")
         return {
             "t0": np.cumsum([0.0] + [p.duration for p in ps]),
             "s0": np.cumsum([0.0] + [p.length for p in ps]),
@@ -127,9 +127,9 @@ class Chain:
         """Arc length, speed, acceleration and jerk at times ``t``: each time evaluated by the
         part it falls in, in that part's own clock, as :meth:`Profile1D.__call__` does."""
         t = np.asarray(t, dtype=float)
+        if not self.parts:  # nothing to run: at rest at the start
+            return tuple(np.zeros_like(t) for _ in range(4))
         tab = self._table
-        if tab is None:
-            return self._by_part(t)
         shape, t = t.shape, t.ravel()
         k = np.clip(np.searchsorted(tab["t0"], t, side="right") - 1, 0, len(self.parts) - 1)
         dur = tab["dur"][k]
@@ -152,21 +152,6 @@ class Chain:
         jerk = np.where(end, 0.0, j)
         pos = tab["s0"][k] + pos
         return pos.reshape(shape), vel.reshape(shape), acc.reshape(shape), jerk.reshape(shape)
-
-    def _by_part(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`__call__` one part at a time (the general case)."""
-        t0 = np.cumsum([0.0] + [p.duration for p in self.parts])
-        s0 = np.cumsum([0.0] + [p.length for p in self.parts])
-        k = np.clip(np.searchsorted(t0, t, side="right") - 1, 0, len(self.parts) - 1)
-        out = [np.zeros_like(t) for _ in range(4)]
-        for i, part in enumerate(self.parts):
-            m = k == i
-            if m.any():
-                vals = part(t[m] - t0[i])
-                out[0][m] = s0[i] + vals[0]
-                for o, v in zip(out[1:], vals[1:]):
-                    o[m] = v
-        return out[0], out[1], out[2], out[3]
 
 
 def rest_to_rest(length: float, velocity: float, acceleration: float, jerk: float) -> Profile1D:
