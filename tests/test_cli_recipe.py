@@ -120,8 +120,8 @@ def test_json_report_structure():
     rc, out, err = run(["lint", "--format", "json", str(OVERHAND), str(ILLEGAL), str(WARNS)])
     assert rc == 1 and err == ""
     doc = json.loads(out)
-    assert set(doc) == {"files", "errors", "warnings"}
-    assert (doc["errors"], doc["warnings"]) == (1, 1)
+    assert set(doc) == {"files", "errors", "warnings", "unreadable"}
+    assert (doc["errors"], doc["warnings"], doc["unreadable"]) == (1, 1, 0)
     assert [f["path"] for f in doc["files"]] == [str(OVERHAND), str(ILLEGAL), str(WARNS)]
     ok, bad, warn = doc["files"]
     assert set(ok) == {"path", "ok", "recipes", "diagnostics"}
@@ -352,3 +352,22 @@ def test_compile_json_reports_usage_errors_too(tmp_path, capsys, argv):
     assert main(args) == 2
     out = json.loads(capsys.readouterr().out)
     assert out["ok"] is False and out["diagnostics"] and out["file"] == args[1]
+
+
+def test_json_report_lists_unreadable_files_in_order(tmp_path):
+    """A file that cannot be read is in the JSON too (not only on stderr), and the run is a usage error."""
+    rc, out, err = run(["check", "--json", str(tmp_path), str(OVERHAND), str(tmp_path / "missing.knot")])
+    assert rc == 2 and err == ""
+    doc = json.loads(out)
+    assert [f["path"] for f in doc["files"]] == [str(tmp_path), str(OVERHAND), str(tmp_path / "missing.knot")]
+    assert doc["unreadable"] == 2 and not doc["files"][0]["ok"] and doc["files"][1]["ok"]
+    assert "No such file" in doc["files"][2]["unreadable"]
+
+
+def test_not_utf8_shows_its_line_and_caret(tmp_path):
+    f = tmp_path / "latin.knot"
+    f.write_bytes('knot k {\n  note "ça '.encode() + b"\xe7a" + b'"\n}\n')
+    rc, out, err = run(["check", str(f)])
+    lines = err.splitlines()
+    assert rc == 1 and lines[0] == f"{f}:2:12: error[K000]: the file is not UTF-8 text (byte 0xe7)"
+    assert lines[1] == '    note "ça \ufffda"' and lines[2] == "  " + " " * 11 + "^"

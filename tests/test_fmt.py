@@ -368,3 +368,18 @@ def test_comment_with_a_unicode_line_separator_is_kept_whole(sep):
 def test_comment_on_the_last_line_of_a_multiline_item_is_stable(text):
     once = fmt(text)
     assert fmt(once) == once
+
+
+@pytest.mark.parametrize("text, line", [
+    ("knot k {\n  steps { loop r sign - first over as A  # knotc: allow K106\n  }\n}\n",
+     "    loop r sign - first over as A  # knotc: allow K106"),
+    ("knot k { abok 514  # the ABOK number\n  steps { loop r sign - first over }\n}\n", "  abok 514  # the ABOK number"),
+])
+def test_comment_trails_the_last_item_of_its_line(text, line):
+    """A trailing comment belongs to what ends its line, not to the block opened earlier on it:
+    a `# knotc: allow` comment moved onto another line would stop silencing its lint."""
+    out = fmt(text)
+    assert line in out.splitlines(), out
+    assert fmt(out) == out
+    lint = [d.code for d in check_text(text, lint=True).diagnostics]
+    assert [d.code for d in check_text(out, lint=True).diagnostics] == lint

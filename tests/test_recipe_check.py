@@ -125,6 +125,21 @@ def test_declarative_recipe_is_planned():
     assert c.planned and c.final == c.goal and len(c.steps) == 1
 
 
+@pytest.mark.parametrize("end", ["E_l", "E_r"])
+def test_declarative_plan_never_carries_a_fixed_end(end):
+    """The compiler refuses to carry a fixed end (I101): the planned steps must not either,
+    whichever end is clamped (the planner's strand-moving actions made E_r plans pass)."""
+    need("knotlang.plan", "plan_between")
+    text = (f"knot k {{\n  rope r length 0.8 m diameter 6 mm\n  fix r.{end} clamp\n  hands 1\n"
+            "  goal E_l - C1u- - C2l- - C3u- - C1l- - C2u- - C3l- - E_r\n}\n")
+    rep = check_text(text)
+    assert rep.ok, codes(rep)
+    (c,) = rep.recipes
+    assert c.planned and c.final == c.goal
+    for plan in [c.steps, *c.alternatives]:
+        assert all(s.move.raw.end != (0, end) for s in plan)
+
+
 # -- the shipped recipes -----------------------------------------------------------
 
 # final states worked out by hand for the first recipes (the others are held to their own `goal`)

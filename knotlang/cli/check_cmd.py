@@ -51,18 +51,24 @@ def report_json(rep: FileReport) -> dict:
 
 def run(args) -> int:
     reports = []
+    entries: list[dict] = []  # the JSON's files, in argument order, unreadable ones too
     unreadable = False
     for path in args.files:
-        data = read_input(path)
+        data, why = read_bytes(path)
         if data is None:
             unreadable = True
+            if args.format == "json":
+                entries.append({"path": path, "ok": False, "unreadable": why, "recipes": [], "diagnostics": []})
+            else:
+                print(f"knotc: error: {why}", file=sys.stderr)
             continue
         reports.append(check_bytes(data, "<stdin>" if path == "-" else path, lint=args.lint))
+        entries.append(report_json(reports[-1]))
     errors = sum(r.errors for r in reports)
     warnings = sum(r.warnings for r in reports)
     if args.format == "json":
-        json.dump({"files": [report_json(r) for r in reports], "errors": errors, "warnings": warnings},
-                  sys.stdout, ensure_ascii=False)
+        json.dump({"files": entries, "errors": errors, "warnings": warnings,
+                   "unreadable": sum(1 for e in entries if "unreadable" in e)}, sys.stdout, ensure_ascii=False)
         sys.stdout.write("\n")
     else:
         for rep in reports:

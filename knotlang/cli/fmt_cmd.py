@@ -17,13 +17,15 @@ def register(sub) -> None:
     p.add_argument("files", nargs="+", metavar="FILE", help=".knot files ('-': standard input to standard output)")
     p.add_argument("--check", action="store_true", help="change nothing; exit 1 if a file is not formatted")
     p.add_argument("--diff", action="store_true", help="with --check, show what would change")
-    p.add_argument("--json", action="store_true",
-                   help='print {"ok", "files": [{"path", "status", "diagnostics"}]}: status is formatted, '
+    p.add_argument("--format", choices=("text", "json"), default="text",
+                   help='json: print {"ok", "files": [{"path", "status", "diagnostics"}]}: status is formatted, '
                         "unchanged, would reformat, unreadable, unwritable or error")
+    p.add_argument("--json", action="store_const", const="json", dest="format", help="same as --format json")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    args.json = args.format == "json"
     status = 0
     files = []
 

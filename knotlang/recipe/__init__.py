@@ -46,7 +46,8 @@ def decode(data: bytes) -> tuple[str | None, list[Diagnostic]]:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
         line = data.count(b"\n", 0, e.start) + 1
-        col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
+        # the column in characters, as every other diagnostic counts it (the line is valid up to e.start)
+        col = len(data[data.rfind(b"\n", 0, e.start) + 1:e.start].decode("utf-8")) + 1
         return None, [Diagnostic(NOT_TEXT, f"the file is not UTF-8 text (byte 0x{data[e.start]:02x})", line, col)]
     return text.lstrip("\ufeff"), []
 
@@ -107,8 +108,8 @@ def check_text(text: str, path: str = "<input>", *, lint: bool = False, claims: 
 
 def check_bytes(data: bytes, path: str, **kw) -> FileReport:
     text, diags = decode(data)
-    if text is None:
-        return FileReport(path, "", None, diagnostics=diags)
+    if text is None:  # shown with the bad bytes replaced, so the diagnostic has its line and caret
+        return FileReport(path, data.decode("utf-8", errors="replace"), None, diagnostics=diags)
     return check_text(text, path, **kw)
 
 

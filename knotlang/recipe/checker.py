@@ -155,12 +155,16 @@ def _plan(out: CheckedRecipe) -> None:
     try:
         res = plan(out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16)
         cap = capability_of(r)
-        ranked = select([p.moves for p in res.plans], cap).ranked if res.plans else ()
         still = cap.still_ends(out.goal.components)
+
+        def keep_still(ranked):  # the compiler never carries a fixed end (I101), so neither may a plan
+            return [r for r in ranked if not any(mv.raw.end in still for mv in r.moves)]
+
+        ranked = keep_still(select([p.moves for p in res.plans], cap).ranked) if res.plans else []
         if not ranked and still and res.plans and out.start.n_crossings == 0:
             # every minimal plan moves a fixed end: the shortest plans that never do (longer)
             res = plan(out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16, still=still)
-            ranked = select([p.moves for p in res.plans], cap).ranked if res.plans else ()
+            ranked = keep_still(select([p.moves for p in res.plans], cap).ranked) if res.plans else []
         best = ranked[0] if ranked else None
     except ValueError as exc:
         out.diagnostics.append(_diag(UNREACHABLE, f"no plan reaches the goal: {exc}", r.goal.span))

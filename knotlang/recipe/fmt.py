@@ -113,11 +113,12 @@ def format_step(s: A.Step) -> str:
 
 
 class _Writer:
-    def __init__(self, f: A.RecipeFile):
+    def __init__(self, f: A.RecipeFile, starts: dict[int, int]):
         self.lines: list[str] = []
         self.src = f.text.split("\n")
         self.comments = sorted(f.comments)
         self.ci = 0  # next comment to place
+        self.starts = starts  # source line -> how many written lines start on it still to come
 
     def _blank_before(self, line: int) -> bool:
         i = line - 2
@@ -148,8 +149,11 @@ class _Writer:
                 and self._blank_before(line) and not text.startswith("}"):
             self.lines.append("")
         last = line if end_line is None else end_line
+        self.starts[line] -= 1
         trailing = []
-        while self.ci < len(self.comments) and self.comments[self.ci][0] <= last:
+        # a comment at the end of a source line trails the last item that starts on it
+        while (self.ci < len(self.comments) and self.comments[self.ci][0] <= last
+               and not self.starts.get(self.comments[self.ci][0])):
             trailing.append(self.comments[self.ci][2])
             self.ci += 1
         self.lines.append(pad + text + ("  " + trailing[0] if trailing else ""))
@@ -165,7 +169,10 @@ class _Writer:
 
 def format_file(f: A.RecipeFile) -> str:
     """The canonical text of a parsed file (``fmt(fmt(x)) == fmt(x)``)."""
-    w = _Writer(f)
+    starts: dict[int, int] = {}
+    for line in _item_lines(f):
+        starts[line] = starts.get(line, 0) + 1
+    w = _Writer(f, starts)
     for k, r in enumerate(f.recipes):
         if k and w.lines and w.lines[-1] != "":
             w.lines.append("")
@@ -184,6 +191,21 @@ def format_file(f: A.RecipeFile) -> str:
         w.emit("}", r.span.end_line, 0, comment_depth=1)
     w.rest()
     return "\n".join(w.lines) + "\n" if w.lines else ""
+
+
+def _item_lines(f: A.RecipeFile):
+    """The source line of every line :func:`format_file` writes, in the order it writes them."""
+    for r in f.recipes:
+        yield r.span.line
+        for kind, span, payload in r.items:
+            yield span.line
+            if kind == "steps":
+                for s in payload:
+                    yield s.span.line
+                    if s.expect is not None:
+                        yield s.expect.span.line
+                yield span.end_line
+        yield r.span.end_line
 
 
 def _has_title_item(r: A.Recipe) -> bool:

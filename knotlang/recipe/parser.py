@@ -227,7 +227,8 @@ def _hint_unclosed(text: str, diags: list[Diagnostic]) -> list[Diagnostic]:
 
 
 _FILLERS = [("SIGN", "+"), ("LEVEL", "over"), ("NUMBER", "0"), ("INT", "0"), ("NAME", "x"),
-            ("STRING", '""'), ("STATE", "E_l - E_r"), ("KNOTNAME", "0_1"), ("UNIT", "m")]
+            ("STRING", '""'), ("STATE", "E_l - E_r"), ("KNOTNAME", "0_1"), ("UNIT", "m"),
+            ("APPROACH", "front"), ("ORDER", "same"), ("GRASP", "parallel")]  # only after their keywords
 
 
 def _accepted(e) -> frozenset:
