@@ -6,6 +6,7 @@ import contextlib
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -71,7 +72,8 @@ def test_check_invalid_json(word, code, column):
     (obj,) = json_lines(out)
     assert set(obj) == CHECK_KEYS
     assert obj["valid"] is False
-    assert obj["canonical"] is None and obj["crossings"] is None and obj["faces"] is None
+    assert obj["canonical"] is None and obj["faces"] is None
+    assert obj["crossings"] == len({int(n) for n in re.findall(r"C(\d+)", word)})  # as written
     assert obj["ends_same_face"] is None
     assert obj["errors"][0]["code"] == code and obj["errors"][0]["column"] == column
     assert all(set(e) >= {"code", "message", "column"} for e in obj["errors"])

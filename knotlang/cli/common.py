@@ -96,7 +96,9 @@ class WordRun:
     a bad word gets ``error_fields`` + its errors as its JSON line, or located diagnostics
     on stderr, and makes the exit status 1 without stopping the rest."""
 
-    def __init__(self, words: list[str], as_json: bool, error_fields: dict[str, Any]):
+    def __init__(self, words: list[str], as_json: bool,
+                 error_fields: dict[str, Any] | Callable[[str], dict[str, Any]]):
+        """``error_fields``: the JSON fields of a bad word, or a function of the word giving them."""
         self.words, self.as_json, self.error_fields = words, as_json, error_fields
         self.status = 0
 
@@ -108,7 +110,8 @@ class WordRun:
             if state is None:
                 self.status = 1
                 if self.as_json:
-                    emit_json({**self.error_fields, "errors": errors_json(diags, line)})
+                    fields = self.error_fields(text) if callable(self.error_fields) else self.error_fields
+                    emit_json({**fields, "errors": errors_json(diags, line)})
                 else:
                     print_diagnostics(diags, source, text, line)
                 continue

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 
 from ..topology import State
@@ -36,8 +37,9 @@ _EXTRA: list = [_register_draw]  # later layers (drawing) add subcommands here
 
 
 def cmd_check(args) -> int:
-    run = WordRun(args.words, args.json, {"valid": False, "canonical": None, "crossings": None,
-                                          "faces": None, "ends_same_face": None})
+    run = WordRun(args.words, args.json, lambda text: {
+        "valid": False, "canonical": None, "crossings": written_crossings(text), "faces": None,
+        "ends_same_face": None})
     for state in run:
         if args.json:
             emit_json({"valid": True, "canonical": state.text, "crossings": state.n_crossings,
@@ -47,6 +49,15 @@ def cmd_check(args) -> int:
             same = "ends in the same face" if _ends_same_face(state) else "ends in different faces"
             print(f"ok: {state} ({state.n_crossings} crossings, {state.diagram.total_faces()} faces, {same})")
     return run.status
+
+
+_VISIT = re.compile(r"(?<![A-Za-z0-9_])C_?(\d+)\^?\{?[ul]")
+
+
+def written_crossings(text: str) -> int:
+    """How many crossings a word that is not a state names (distinct numbers of its visits):
+    the count a reader sees, kept in the JSON when the word is rejected."""
+    return len({int(n) for n in _VISIT.findall(text)})
 
 
 def _ends_same_face(state: State) -> bool:
