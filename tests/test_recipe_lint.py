@@ -182,3 +182,29 @@ def test_allow_comment_silences_that_warning_on_its_line_only():
     # an error is never allowed away
     bad = "knot k {\n  steps {\n    loop q sign - first over  # knotc: allow K020\n  }\n}\n"
     assert [d for d in check_text(bad, "k.knot", lint=True).diagnostics if d.severity == "error"]
+
+
+LONG_WITH_CLAMP = """\
+knot long_one {
+  rope r length 1 m diameter 6 mm
+  fix r.E_l clamp
+  steps {
+    CO_I r sign + first over
+    CO_IV r.E_r over r.S1 sign + as B
+    CO_I r.S2 sign - first under as C
+    CO_IV r.E_r over r.S3 sign + as D
+    AO_III B, C, D
+  }
+  goal E_l - C1u+ - C2l- - C3l+ - C2u- - C4l+ - C1l+ - C4u+ - C3u+ - E_r
+}
+"""
+
+
+def test_longer_than_minimum_with_a_clamped_end():
+    """Every 3-move plan to this goal carries the clamped E_l; the shortest that never does has
+    4 moves, so 5 steps are still one too many (K102 said nothing when the fixed end ruled out
+    every unconstrained minimal plan)."""
+    pytest.importorskip("knotlang.plan")
+    rep = check_text(LONG_WITH_CLAMP, lint=True)
+    (d,) = [d for d in rep.diagnostics if d.code == "K102"]
+    assert "5 steps can be done in 4" in d.message

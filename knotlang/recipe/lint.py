@@ -126,15 +126,27 @@ def _against_planner(checked: CheckedRecipe) -> list[Diagnostic]:
         ours = realize(mine, cap)
     except (Unrealizable, ValueError):
         return []
-    if best is None:
-        return []  # every minimal plan needs something this robot cannot do
+    if best is None:  # every minimal plan needs something this robot cannot do: a fixed end, say
+        still = cap.still_ends(checked.final.components)
+        if not still or checked.start.n_crossings:
+            return []
+        # the shortest plans that never carry the fixed ends, as a declarative recipe gets them
+        try:
+            res = plan(checked.start, checked.final, limits=Limits(*PLAN_LIMITS), max_plans=16, still=still)
+        except ValueError:
+            return []
+        if not res.plans or not res.minimal:
+            return []
+        best = select([p.moves for p in res.plans if not any(mv.raw.end in still for mv in p.moves)], cap).best
+        if best is None:
+            return []
     if len(mine) > best.n_t:
         return [_warn(LONGER_THAN_MINIMUM, f"these {len(mine)} steps can be done in {best.n_t} (the planner's "
                       f"minimum N_t for a {cap.name} robot with this recipe's fixed ends)", span,
                       hint="`knotc plan` shows the shorter plans")]
     if len(mine) < best.n_t:
         return []
-    if best is not None and ours.n_r > best.n_r:
+    if ours.n_r > best.n_r:
         return [_warn(MORE_REGRASPS, f"these steps need {ours.n_r} regrasp{'s' if ours.n_r != 1 else ''}; a plan "
                       f"of the same length needs {best.n_r} (N_r, {cap.name} robot)", span,
                       hint="`knotc plan --json` lists the plans with their regrasps")]
