@@ -164,3 +164,24 @@ def test_a_robot_that_is_neither_preset_nor_file_is_a_usage_error(tmp_path, caps
     bad.write_text("preset: scara\nhands: many\n")
     code, _, err = run(capsys, "plan", OVERHAND, "--robot", str(bad))
     assert code == 1 and str(bad) in err and "Traceback" not in err
+
+
+def test_json_of_an_undecodable_argument_is_valid_utf8():
+    """A word given with bytes that are not UTF-8 (argv keeps them as lone surrogates) still
+    gets a JSON line any parser reads, with its error."""
+    word = b"E_l - \xff - E_r".decode("utf-8", "surrogateescape")
+    out = subprocess.run([sys.executable, "-m", "knotlang", "graph", "--json", os.fsencode(word)],
+                         capture_output=True, check=False)
+    assert out.returncode == 1
+    doc = json.loads(out.stdout.decode("utf-8"))
+    assert doc["errors"][0]["code"] == "S001"
+
+
+def test_graph_workers_drop_to_one_on_a_busy_machine(monkeypatch):
+    from knotlang.plan import graph
+
+    monkeypatch.setattr(graph.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.setattr(graph.os, "getloadavg", lambda: (0.5, 0.5, 0.5))
+    assert graph.default_jobs() == 2
+    monkeypatch.setattr(graph.os, "getloadavg", lambda: (4.5, 4.0, 3.0))
+    assert graph.default_jobs() == 1

@@ -119,7 +119,12 @@ class WordRun:
 
 
 def emit_json(obj: Any) -> None:
-    sys.stdout.write(json.dumps(obj, ensure_ascii=False) + "\n")
+    text = json.dumps(obj, ensure_ascii=False)
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:  # an argument's undecodable bytes (lone surrogates): escape them
+        text = json.dumps(obj)
+    sys.stdout.write(text + "\n")
     sys.stdout.flush()
 
 

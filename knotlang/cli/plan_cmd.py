@@ -120,7 +120,13 @@ def cmd_plan(args) -> int:
                 res, chosen, selection = kept, kept_chosen, kept_selection
     seconds = time.perf_counter() - t0
     if res.search.stopped:
-        print(f"knotc plan: stopped by --{res.search.stopped}"
+        if res.search.stopped == "max-states" and args.max_states is None:
+            from ..plan.plans import SEARCH_STATES
+
+            bound = f"the search's {SEARCH_STATES:,}-state limit (raise it with --max-states)"
+        else:
+            bound = f"--{res.search.stopped}"
+        print(f"knotc plan: stopped by {bound}"
               f"{'' if res.plans else ': no plan found'} ({res.search.states} states searched)",
               file=sys.stderr)
     if args.json:
@@ -172,7 +178,7 @@ def _steps_json(chosen, step_json) -> list[dict]:
 
 def _print_text(res, chosen, selection, seconds: float, show_all: bool) -> None:
     if chosen is None:
-        print(f"no plan found ({res.note})")
+        print(res.note if res.note.startswith("no plan") else f"no plan found ({res.note})")
         return
     plan, real = chosen
     if plan.kind == "none":

@@ -254,13 +254,24 @@ class _Progress:
             sys.stderr.flush()
 
 
+#: above this many runnable processes per core (the 1-minute load average), one process is
+#: faster than a pool: measured on the 2-core machine, two workers built rosette-9's graph
+#: 1.43x faster at load 2 but 1.17x slower at load 4-5 (the pool's merging then waits)
+BUSY_LOAD = 1.5
+
+
 def default_jobs() -> int:
-    """Worker processes to use: the cores this process may run on (at most 2 pay here)."""
+    """Worker processes to use: the cores this process may run on (at most 4), or 1 when the
+    machine is already busy (:data:`BUSY_LOAD`). The graph is the same either way."""
     try:
         n = len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         n = os.cpu_count() or 1
-    return max(1, min(n, 4))
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # not available here
+        load = 0.0
+    return 1 if load > BUSY_LOAD * n else max(1, min(n, 4))
 
 
 def build_graph(state: State, *, arrange: bool = False, limits: Limits | None = None,
