@@ -93,7 +93,8 @@ def test_check_ignores_warnings_and_lint_reports_them():
     rc, out, err = run(["lint", str(WARNS)])
     assert rc == 0 and out == f"{WARNS}: ok (1 recipe, 1 warning)\n"
     assert err.startswith(f"{WARNS}:1:1: warning[K107]: ")
-    assert run(["lint", "--deny", "warnings", str(WARNS)])[0] == 1
+    rc, out, _ = run(["lint", "--deny", "warnings", str(WARNS)])
+    assert rc == 1 and out == f"{WARNS}: fails (warnings denied) (1 recipe, 1 warning)\n"
     assert run(["lint", "--deny", "warnings", str(OVERHAND)])[0] == 0
 
 

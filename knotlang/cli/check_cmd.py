@@ -76,7 +76,8 @@ def run(args) -> int:
                 print(d.render(rep.path, rep.text), file=sys.stderr)
             if rep.ok:
                 n = len(rep.recipes)
-                print(f"{rep.path}: ok ({n} recipe{'s' if n != 1 else ''}"
+                denied = bool(getattr(args, "deny", None)) and rep.warnings
+                print(f"{rep.path}: {'fails (warnings denied)' if denied else 'ok'} ({n} recipe{'s' if n != 1 else ''}"
                       + (f", {rep.warnings} warning{'s' if rep.warnings != 1 else ''}" if rep.warnings else "") + ")")
         if len(reports) > 1 or errors or warnings:
             print(f"{len(reports)} file{'s' if len(reports) != 1 else ''}: {errors} error{'s' if errors != 1 else ''}, "
