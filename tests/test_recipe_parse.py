@@ -362,3 +362,8 @@ def test_an_unclosed_brace_is_named_at_the_end_of_the_file():
     (d,) = [d for d in rep.diagnostics if d.code == "K001"]
     assert "end of file" in d.message
     assert d.hint == "a `}` is missing: the `{` at 1:21 (`knot my_stopper`) is never closed"
+
+
+def test_a_backquote_is_quoted_readably():
+    (d, *_) = check_text("knot k {\n  abok `\n}\n").diagnostics
+    assert d.code == "K001" and d.message.startswith("unexpected `` ` ``;")

@@ -276,7 +276,7 @@ def _syntax_diag(e) -> Diagnostic:
             what = "end of file"
             line, col = tok.line or line, tok.column or col
         else:
-            what = f"`{tok.value}`"
+            what = _code(str(tok.value))
         accepted = set(_accepted(e))
         exp = _describe_expected(accepted)
         return Diagnostic(SYNTAX, f"unexpected {what}; expected {exp}", line, col,
@@ -285,9 +285,15 @@ def _syntax_diag(e) -> Diagnostic:
     if isinstance(e, UnexpectedCharacters):
         ch = e.char
         exp = _describe_expected(set(e.allowed or ()))
-        msg = f"unexpected character `{ch}`" + (f"; expected {exp}" if exp else "")
+        msg = f"unexpected character {_code(ch)}" + (f"; expected {exp}" if exp else "")
         return Diagnostic(SYNTAX, msg, line, col, 1)
     return Diagnostic(SYNTAX, "unexpected end of the file", line, col)
+
+
+def _code(text: str) -> str:
+    """``text`` in backquotes, as the messages quote source; one holding a backquote gets
+    double ones and spaces (Markdown's rule), so ` reads as `` ` `` and not as `````."""
+    return f"`` {text} ``" if "`" in text else f"`{text}`"
 
 
 def _did_you_mean(word: str, accepted: set[str]) -> str | None:
