@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import ast
+import importlib
 import json
 import os
 import subprocess
@@ -10,6 +12,7 @@ import sys
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_alexander import pd_word
 
 from knotlang.cli import main
 from knotlang.identify import PD, default_table, format_jones, identify, jones
@@ -80,6 +83,48 @@ def test_granny_and_square_differ():
     assert g.factors == (("3_1", True), ("3_1", True))
     assert s.factors == (("3_1", False), ("3_1", True))
     assert g.jones != s.jones and g.crossings == s.crossings == 6
+
+
+def test_granny_and_square_share_alexander_and_are_named_by_both_invariants():
+    g = identify(State.parse(GRANNY)).over
+    s = identify(State.parse(SQUARE)).over
+    assert g.alexander == s.alexander == {-2: 1, -1: -2, 0: 3, 1: -2, 2: 1}  # (t^-1 - 1 + t)^2
+    assert g.invariants == s.invariants == ("jones", "alexander")
+    assert g.describe() == "3_1*#3_1*" and s.describe() == "3_1#3_1*"
+
+
+# The 11-crossing knot 11n_19 (KnotInfo's diagram) shares 4_1's Jones polynomial.
+K11N19 = ("E_l - C1u+ - C2l- - C3u- - C1l+ - C4u+ - C5u+ - C6l+ - C3l- - C2u- - C4l+ - C7l- - "
+          "C8u- - C9l- - C10u- - C11l- - C6u+ - C5l+ - C7u- - C8l- - C9u- - C10l- - C11u- - E_r")
+
+
+def test_a_knot_outside_the_table_with_a_table_jones_is_not_named():
+    r = identify(State.parse(K11N19)).over
+    assert r.jones == default_table().by_name["4_1"].jones and r.crossings == 11
+    assert r.name is None and r.factors == () and r.candidates == ()
+    assert r.ruled_out == ((("4_1", False),),)
+    assert r.alexander != default_table().by_name["4_1"].alexander
+    assert r.invariants == ("jones", "alexander")
+    assert "not in the table" in r.describe() and "4_1's" in r.describe()
+
+
+def test_four_overhands_in_a_row_are_a_sum_of_four():
+    four = " - ".join(["E_l", *(f"C{3 * i + x}{lv}-" for i in range(4)
+                                for lv, x in zip("ululul", (1, 2, 3, 1, 2, 3))), "E_r"])
+    r = identify(State.parse(four)).over
+    assert r.crossings == 12
+    assert r.name == "3_1#3_1#3_1#3_1"
+    assert r.factors == (("3_1", True),) * 4  # four left-handed trefoils
+    assert r.invariants == ("jones", "alexander")
+    assert r.describe().startswith("3_1*#3_1*#3_1*#3_1* (by Jones and Alexander; with 12 crossings")
+
+
+def test_names_rest_on_jones_alone_above_the_alexander_bound(monkeypatch):
+    monkeypatch.setattr(importlib.import_module("knotlang.identify.knot_type"), "ALEXANDER_MAX_CROSSINGS", 3)
+    r = identify(State.parse(FIGURE_EIGHT)).over
+    assert r.name == "4_1" and r.alexander is None and r.invariants == ("jones",)
+    assert "by Jones alone" in r.describe()
+    assert identify(State.parse(OVERHAND)).over.invariants == ("jones", "alexander")  # 3 crossings
 
 
 def test_ends_in_different_faces_give_two_closures():
@@ -175,11 +220,98 @@ def test_table_names_sums_and_chirality():
     assert table.candidates({0: 1}) == [()]
 
 
+def test_table_finds_sums_of_any_number_of_factors():
+    table = default_table()
+    j = table.by_name["3_1"].jones
+    jm = {-e: c for e, c in j.items()}
+    p = {0: 1}
+    for _ in range(6):
+        p = mul(p, jm)
+    assert table.candidates(p, 18) == [(("3_1", True),) * 6]
+    assert table.candidates(p, 18, max_factors=5) == []
+    assert table.candidates(mul(p, j), 21) == [(("3_1", False),) + (("3_1", True),) * 6]
+    j41 = table.by_name["4_1"].jones
+    q = {0: 1}
+    for _ in range(4):
+        q = mul(q, j41)
+    # 8_9 shares 4_1#4_1's Jones polynomial: three ways by Jones, one by Alexander too
+    assert [tuple(n for n, _ in c) for c in table.candidates(q, 16)] == [
+        ("8_9", "8_9"), ("4_1", "4_1", "8_9"), ("4_1", "4_1", "4_1", "4_1")]
+    a41 = table.by_name["4_1"].alexander
+    a = mul(mul(a41, a41), mul(a41, a41))
+    assert table.candidates(q, 16, alexander=a) == [(("4_1", False),) * 4]
+
+
+def test_factor_names_are_in_table_order():
+    table = default_table()
+    j = mul(table.by_name["10_1"].jones, table.by_name["3_1"].jones)
+    assert [tuple(n for n, _ in c) for c in table.candidates(j, 13)] == [("3_1", "10_1")]
+
+
 def test_chiral_knot_with_symmetric_jones_has_unknown_mirror():
     table = default_table()
     k = table.by_name["9_42"]
     assert not k.amphicheiral and {-e: c for e, c in k.jones.items()} == k.jones
     assert table.candidates(k.jones, 9) == [(("9_42", None),)]
+
+
+# -- the table's own diagrams ------------------------------------------------------
+
+# Measured (docs/identify.md): from its own KnotInfo diagram every table knot is named
+# correctly except these, whose Jones and Alexander polynomials both agree with another
+# table knot's (or sum's) and whose diagram has enough crossings for either.
+STILL_TWINS = {"9_12": {"9_12", "4_1#5_2"}, "10_25": {"10_25", "10_56"}, "10_56": {"10_25", "10_56"},
+               "10_40": {"10_40", "10_103"}, "10_103": {"10_40", "10_103"},
+               "10_129": {"8_8", "10_129"}, "10_132": {"5_1", "10_132"}, "10_156": {"8_16", "10_156"}}
+
+
+def test_every_table_knot_from_its_own_diagram():
+    named = 0
+    for k in default_table().knots[1:]:
+        ident = identify(State.parse(pd_word(k.pd)))
+        r = ident.over
+        assert ident.ends_same_face and r.invariants == ("jones", "alexander"), k.name
+        if k.name in STILL_TWINS:
+            assert r.name is None, k.name
+            assert {"#".join(n for n, _ in c) for c in r.candidates} == STILL_TWINS[k.name], k.name
+            continue
+        assert r.name == k.name, (k.name, r.describe())  # never another knot's name
+        assert r.factors == ((k.name, False if k.amphicheiral or
+                              {-e: c for e, c in k.jones.items()} != k.jones else None),), k.name
+        named += 1
+    assert named == 241
+
+
+def test_alexander_separates_jones_twins():
+    """8_9 / 4_1#4_1, 10_14 / 3_1#7_6, 10_48 / 5_2#5_2*, 10_22 / 10_35 share Jones only."""
+    table = default_table()
+    for name, twin in (("8_9", "4_1#4_1"), ("10_14", "3_1#7_6"), ("10_48", "5_2#5_2"),
+                       ("10_22", "10_35"), ("10_35", "10_22")):
+        r = identify(State.parse(pd_word(table.by_name[name].pd))).over
+        assert r.name == name
+        assert twin in {"#".join(n for n, _ in c) for c in r.ruled_out}, name
+
+
+def test_knots_with_11_crossings_named_from_a_table_are_flagged():
+    """Of KnotInfo's 552 knots with 11 crossings (none in the table), from their own
+    diagrams, only 3 share both polynomials with a table knot or sum; their names say
+    that the diagram has more crossings than the table (docs/identify.md)."""
+    knotinfo = pytest.importorskip("database_knotinfo")
+    named = {}
+    n = 0
+    for rec in knotinfo.link_list()[1:]:
+        if rec["crossing_number"] != "11":
+            continue
+        n += 1
+        r = identify(State.parse(pd_word(ast.literal_eval(rec["pd_notation"])))).over
+        assert r.crossings == 11
+        # no Jones match: nothing to check the Alexander polynomial against
+        assert r.invariants == (("jones", "alexander") if r.candidates or r.ruled_out else ("jones",))
+        if r.name is not None:
+            named[rec["name"]] = r.name
+            assert "with 11 crossings it could still be a knot outside the table" in r.describe()
+    assert n == 552
+    assert named == {"11a_176": "3_1#8_17", "11a_220": "4_1#7_5", "11n_37": "10_155"}
 
 
 # -- knotc identify -------------------------------------------------------------
@@ -201,7 +333,22 @@ def test_cli_json_shape(capsys):
     assert obj["over"]["name"] == "3_1"
     assert obj["over"]["factors"] == [{"name": "3_1", "mirror": True}]
     assert obj["over"]["jones"] == "-t^-4 + t^-3 + t^-1" and obj["over"]["crossings"] == 3
+    assert obj["over"]["invariants"] == ["jones", "alexander"]
+    assert obj["over"]["alexander"] == "t^-1 - 1 + t" and obj["over"]["ruled_out"] == []
     assert obj["ends_same_face"] is True
+
+
+def test_cli_reports_a_knot_outside_the_table_honestly(capsys):
+    code, out = run_cli([K11N19], capsys)
+    assert code == 0
+    assert ("not in the table: its Jones polynomial equals 4_1's, but its Alexander polynomial "
+            "differs; 11 crossings") in out
+    code, out = run_cli(["--json", K11N19], capsys)
+    obj = json.loads(out)["over"]
+    assert obj["name"] is None and obj["candidates"] == []
+    assert obj["ruled_out"] == [{"name": "4_1", "factors": [{"name": "4_1", "mirror": False}]}]
+    assert obj["invariants"] == ["jones", "alexander"]
+    assert obj["alexander"] == "-t^-3 + 2t^-2 - 1 + 2t^2 - t^3"
 
 
 def test_cli_batch_with_stdin_and_a_bad_word(capsys, monkeypatch):

@@ -11,7 +11,8 @@ def register(sub) -> None:
         "identify", help="name the knot a state ties: Jones polynomial, knot table, recipe library",
         description="Close each state (an arc above everything, and one below), simplify, "
                     "compute the Jones polynomial and name the knot from the table of prime "
-                    "knots up to 10 crossings and their connected sums; also name the shipped "
+                    "knots up to 10 crossings and their connected sums, checked by the Alexander "
+                    "polynomial; also name the shipped "
                     "recipe whose final state it is exactly (a sheet bend, a clove hitch). "
                     "Exit 0 when every word is a valid state, 1 otherwise.")
     add_words_argument(p)

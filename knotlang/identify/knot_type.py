@@ -7,10 +7,15 @@ left-handed one, so it reports ``3_1`` with ``mirror: true``. The granny knot is
 ``3_1#3_1`` with both factors of one chirality, the square knot ``3_1#3_1`` with
 one of each.
 
-The name is found from the Jones polynomial alone. When several table knots or
-sums fit, ``name`` is None and all of them are listed in ``candidates``; when
-none fits the knot is reported by its Jones polynomial only. Links (several
-closed components) are reported by Jones only.
+The Jones polynomial finds the table knots and sums that may fit; when there is at
+least one, the Alexander polynomial of the diagram (:mod:`.alexander`) is computed
+too and every candidate whose Alexander polynomial differs is dropped (and kept in
+``ruled_out``). When several table knots or sums are left, ``name`` is None and all
+of them are listed in ``candidates``; when none is left the knot is not in the table
+and is reported by its invariants only. ``invariants`` says which invariants the
+answer rests on: diagrams of more than :data:`ALEXANDER_MAX_CROSSINGS` crossings
+after simplification are named by Jones alone. Links (several closed components)
+are reported by Jones only.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from typing import Any
 
 from ..topology import State
 from ..topology.word import Word
+from .alexander import alexander_of_word, format_alexander
 from .closure import close
 from .jones import format_jones, jones_of_word
 from .laurent import Poly
@@ -27,6 +33,8 @@ from .simplify import R3_BUDGET, simplify_closed
 from .table import Factor, KnotTable, default_table
 
 UNKNOT = "0_1"
+ALEXANDER_MAX_CROSSINGS = 60  # above this (after simplification) names rest on Jones alone
+TABLE_MAX_CROSSINGS = 10  # the table's prime knots
 
 
 @dataclass(frozen=True)
@@ -38,6 +46,13 @@ class KnotType:
     components: int
     candidates: tuple[tuple[Factor, ...], ...]  # () is the unknot
     word: Word  # the simplified closed diagram (components read cyclically)
+    alexander: Poly | None = None  # in t, normalised; None when not computed
+    ruled_out: tuple[tuple[Factor, ...], ...] = ()  # Jones matches the Alexander polynomial rules out
+
+    @property
+    def invariants(self) -> tuple[str, ...]:
+        """The invariants the name (or its absence) was checked with."""
+        return ("jones", "alexander") if self.alexander is not None else ("jones",)
 
     @property
     def name(self) -> str | None:
@@ -67,8 +82,10 @@ class KnotType:
             "factors": [_factor_json(f) for f in self.factors],
             "jones": format_jones(self.jones),
             "crossings": self.crossings,
-            "candidates": [{"name": "#".join(n for n, _ in c) or UNKNOT,
-                            "factors": [_factor_json(f) for f in c]} for c in self.candidates],
+            "candidates": [_candidate_json(c) for c in self.candidates],
+            "invariants": list(self.invariants),
+            "alexander": format_alexander(self.alexander) if self.alexander is not None else None,
+            "ruled_out": [_candidate_json(c) for c in self.ruled_out],
         }
 
     def describe(self) -> str:
@@ -77,14 +94,31 @@ class KnotType:
             return f"{self.components}-component link"
         name = self.name
         if name is None:
+            if self.ruled_out:
+                twins = " or ".join(f"{_show(c)}'s" for c in self.ruled_out)
+                return (f"not in the table: its Jones polynomial equals {twins}, "
+                        "but its Alexander polynomial differs")
             if not self.candidates:
                 return "not in the table (prime knots up to 10 crossings and their sums)"
-            return "one of " + ", ".join(_show(c) for c in self.candidates)
-        return _show(self.factors) if self.factors else name
+            return "one of " + ", ".join(_show(c) for c in self.candidates) + self._basis()
+        return (_show(self.factors) if self.factors else name) + self._basis()
+
+    def _basis(self) -> str:
+        """What a name rests on, when that needs saying."""
+        if self.alexander is None:
+            return f" (by Jones alone: Alexander not computed above {ALEXANDER_MAX_CROSSINGS} crossings)"
+        if self.crossings > TABLE_MAX_CROSSINGS:
+            return (f" (by Jones and Alexander; with {self.crossings} crossings it could still be "
+                    "a knot outside the table)")
+        return ""
 
 
 def _factor_json(f: Factor) -> dict[str, Any]:
     return {"name": f[0], "mirror": f[1]}
+
+
+def _candidate_json(c: tuple[Factor, ...]) -> dict[str, Any]:
+    return {"name": "#".join(n for n, _ in c) or UNKNOT, "factors": [_factor_json(f) for f in c]}
 
 
 def _show(factors: tuple[Factor, ...]) -> str:
@@ -113,9 +147,16 @@ def knot_type(closed: Word, table: KnotTable | None = None, budget: int = R3_BUD
     n = sum(len(comp) for comp in word) // 2
     jones = jones_of_word(word)
     cands: tuple[tuple[Factor, ...], ...] = ()
+    alexander: Poly | None = None
+    ruled_out: tuple[tuple[Factor, ...], ...] = ()
     if len(word) == 1:
-        cands = tuple((table or default_table()).candidates(jones, n))
-    return KnotType(jones, n, len(word), cands, word)
+        table = table or default_table()
+        cands = tuple(table.candidates(jones, n))
+        if cands and n <= ALEXANDER_MAX_CROSSINGS:
+            alexander = alexander_of_word(word)
+            ruled_out = tuple(c for c in cands if table.alexander_of(c) != alexander)
+            cands = tuple(c for c in cands if c not in ruled_out)
+    return KnotType(jones, n, len(word), cands, word, alexander, ruled_out)
 
 
 def identify(state: State | Word, table: KnotTable | None = None,
