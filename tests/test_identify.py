@@ -117,6 +117,8 @@ def test_four_overhands_in_a_row_are_a_sum_of_four():
     assert r.factors == (("3_1", True),) * 4  # four left-handed trefoils
     assert r.invariants == ("jones", "alexander")
     assert r.describe().startswith("3_1*#3_1*#3_1*#3_1* (by Jones and Alexander; with 12 crossings")
+    assert r.to_json()["certain"] is False  # 12 crossings: a knot beyond the table could share both
+    assert identify(State.parse(OVERHAND)).over.to_json()["certain"] is True
 
 
 def test_names_rest_on_jones_alone_above_the_alexander_bound(monkeypatch):

@@ -84,6 +84,10 @@ class KnotType:
             "crossings": self.crossings,
             "candidates": [_candidate_json(c) for c in self.candidates],
             "invariants": list(self.invariants),
+            # a name from a diagram of at most 10 crossings is the knot's (it is a table knot or
+            # a sum of them, and the only one with these invariants); above that it may be a
+            # knot beyond the table that shares them
+            "certain": self.name is not None and self.crossings <= TABLE_MAX_CROSSINGS,
             "alexander": format_alexander(self.alexander) if self.alexander is not None else None,
             "ruled_out": [_candidate_json(c) for c in self.ruled_out],
         }
