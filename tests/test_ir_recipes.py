@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RECIPES = sorted((ROOT / "recipes").glob("*.knot"))
 #: recipes whose every step the geometry realizes today (a regression guard: only grows)
 MUST_COMPILE = {"overhand", "double-overhand", "figure-eight", "slipknot", "half-hitch", "granny", "square",
-                "stevedore", "square-two-ropes"}
+                "stevedore", "square-two-ropes", "clove-hitch", "cow-hitch"}
 
 
 @pytest.mark.parametrize("path", RECIPES, ids=[p.stem for p in RECIPES])

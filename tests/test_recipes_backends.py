@@ -18,7 +18,8 @@ BACKENDS = ("scara", "dual-arm", "hand")
 #: (recipe, backend) pairs that compile and verify today (a regression guard)
 COMPILES = {("overhand", "scara"), ("overhand", "dual-arm"), ("overhand", "hand"), ("figure-eight", "hand"),
             ("half-hitch", "hand"), ("granny", "hand"), ("square", "hand"), ("stevedore", "hand"),
-            ("double-overhand", "hand"), ("square-two-ropes", "hand")}
+            ("double-overhand", "hand"), ("square-two-ropes", "hand"), ("clove-hitch", "hand"),
+            ("cow-hitch", "hand")}
 
 
 _LOWERED: dict = {}

@@ -66,12 +66,17 @@ class Search(NamedTuple):
 
     reach: float  # how far past the cross point an end may be carried into open room (m)
     near: str  # cross points nearest the grasped end ("grasp") or its anchor ("anchor") first
+    drawn_first: bool = False  # carries that first draw rope through the end's last crossing first
 
 
 #: the searches a plan is given in turn: short carries with cross points near the grasped end
 #: first, then long carries, then short ones with cross points near the rope's last crossing (the
-#: knot: a carry from there uses the least rope, which a knot with many tucks needs)
-SEARCHES = (Search(CARRY_REACH[0], "grasp"), Search(CARRY_REACH[1], "grasp"), Search(CARRY_REACH[0], "anchor"))
+#: knot: a carry from there uses the least rope, which a knot with many tucks needs), then short
+#: ones that first pull the slack out of the rope before the end's last crossing (a hitch: the
+#: standing part, bent by the first carry round the rod, is drawn straight and its rope goes to
+#: the end, which the turns round the rod use up)
+SEARCHES = (Search(CARRY_REACH[0], "grasp"), Search(CARRY_REACH[1], "grasp"), Search(CARRY_REACH[0], "anchor"),
+            Search(CARRY_REACH[0], "grasp", True))
 #: most candidates looked at for one move
 GENERATED = 2500
 
@@ -156,7 +161,7 @@ class _Frame:
         self.lay = layout
         self.shape = layout.shape
         self.fixed = fixed
-        self.reach, self.near = search
+        self.reach, self.near, self.drawn_first = search
 
     def h(self, c: int) -> float:
         return self.shape.spacing(c)
@@ -628,7 +633,9 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     (the rope pulled tight from the anchor would cut across other strands), and
     so are destinations the anchor's chord reaches across anything but the target.
     Deeper destinations come first: they leave the most rope beyond the new
-    crossing for the moves to come.
+    crossing for the moves to come. Carries that draw rope through the end's last
+    crossing first (:func:`_drawn_through`) come after the others, or before them in a
+    search with ``drawn_first``.
     """
     raw = move.raw
     c, end = raw.end
@@ -657,7 +664,8 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                 holds_for[-q] = (fr.shape.vertex(c, s_h), x0, x1)
     fracs, angles = _steering(step)
     wanted = _wanted_length(step, L)
-    for depth, tail, hq in ((dp, tl, q) for dp in (1, 0) for tl in _TAILS for q in holds_for):
+    for depth, tail, hq in ((dp, tl, q) for dp in ((0, 1) if fr.drawn_first else (1, 0))
+                            for tl in _TAILS for q in holds_for):
         hold, x0, x1 = holds_for[hq]
         if own and depth != 1:
             continue
