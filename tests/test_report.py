@@ -1,7 +1,7 @@
 """knotc report / gallery: self-contained pages, what they mark, determinism, a real browser.
 
 The pages are built once per module (a report takes seconds: drawings, IR, backends):
-the overhand compiles to IR (grasp points) and for the hand; the clove hitch (rope and
+the overhand compiles to IR (grasp points) and for the hand; two half hitches (rope and
 rod)'s IR is refused (topological diagrams and the refusal). The browser test runs Debian's
 chromium headless and skips when it is not installed.
 """
@@ -51,10 +51,10 @@ def checked(name: str):
 
 @pytest.fixture(scope="module")
 def pages(tmp_path_factory) -> dict[str, tuple[str, dict]]:
-    """name -> (html, --json summary) for the overhand and the clove hitch (all backends)."""
+    """name -> (html, --json summary) for the overhand and two half hitches (all backends)."""
     d = tmp_path_factory.mktemp("pages")
     out = {}
-    for name, extra in (("overhand", ()), ("clove-hitch", ())):
+    for name, extra in (("overhand", ()), ("two-half-hitches", ())):
         target = d / f"{name}.html"
         code, stdout, stderr = run_cli("report", str(RECIPES / f"{name}.knot"), "-o", str(target), "--json", *extra)
         assert code == 0, stderr
@@ -75,7 +75,7 @@ def figures(html: str) -> list[str]:
 # structure
 # --------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["overhand", "clove-hitch"])
+@pytest.mark.parametrize("name", ["overhand", "two-half-hitches"])
 def test_one_diagram_per_step_and_the_final_state(pages, name):
     html, summary = pages[name]
     n = len(checked(name).steps)
@@ -88,7 +88,7 @@ def test_one_diagram_per_step_and_the_final_state(pages, name):
     assert 'id="final"' in figs[-1]
 
 
-@pytest.mark.parametrize("name", ["overhand", "clove-hitch"])
+@pytest.mark.parametrize("name", ["overhand", "two-half-hitches"])
 def test_every_svg_is_well_formed_xml(pages, name):
     html, _ = pages[name]
     blocks = svg_blocks(html)
@@ -97,7 +97,7 @@ def test_every_svg_is_well_formed_xml(pages, name):
         ET.fromstring(b)
 
 
-@pytest.mark.parametrize("name", ["overhand", "clove-hitch"])
+@pytest.mark.parametrize("name", ["overhand", "two-half-hitches"])
 def test_page_is_self_contained(pages, name):
     html, _ = pages[name]
     low = html.lower()
@@ -134,12 +134,12 @@ def test_grasp_markers_match_the_ir(pages):
 
 
 def test_without_ir_the_refusal_is_shown_and_no_grasps(pages):
-    html, summary = pages["clove-hitch"]
+    html, summary = pages["two-half-hitches"]
     assert not summary["recipe"]["ir"]["ok"]
     code = summary["recipe"]["ir"]["diagnostics"][0]["code"]
     line = summary["recipe"]["ir"]["diagnostics"][0]["line"]
     assert code.startswith("I")
-    assert re.search(rf"recipes/clove-hitch\.knot:{line}:\d+: error\[{code}\]", html)
+    assert re.search(rf"recipes/two-half-hitches\.knot:{line}:\d+: error\[{code}\]", html)
     assert 'class="grasp' not in html
     assert all(b["status"] == "no-ir" for b in summary["recipe"]["backends"].values())
     assert f'<span class="ln mark" id="L{line}">' in html  # the refused step's line stands out
@@ -194,8 +194,8 @@ def test_metadata_and_source(pages):
 
 
 def test_graph_excerpt_highlights_the_path(pages):
-    html, _ = pages["clove-hitch"]
-    c = checked("clove-hitch")
+    html, _ = pages["two-half-hitches"]
+    c = checked("two-half-hitches")
     graph = re.search(r'<svg xmlns="http://www.w3.org/2000/svg" class="graph".*?</svg>', html, flags=re.S).group(0)
     assert graph.count('class="node path"') == len(c.steps) + 1
     assert len(re.findall(r"<title>step \d+: ", graph)) == len(c.steps)
@@ -369,7 +369,7 @@ def test_usage_errors_exit_2(tmp_path):
 def test_gallery_and_determinism(tmp_path):
     src = tmp_path / "recipes"
     src.mkdir()
-    for name in ("figure-eight", "clove-hitch"):
+    for name in ("figure-eight", "two-half-hitches"):
         shutil.copy(RECIPES / f"{name}.knot", src)
     (src / "broken.knot").write_text(BAD)
     site = tmp_path / "site"
@@ -377,17 +377,17 @@ def test_gallery_and_determinism(tmp_path):
     got = json.loads(stdout)
     assert code == 1 and got["ok"] is False and got["errors"] == 1
     names = sorted(p.name for p in site.iterdir())
-    assert names == ["clove-hitch.html", "figure-eight.html", "index.html"]
+    assert names == ["figure-eight.html", "index.html", "two-half-hitches.html"]
     assert sorted(got["files"]) == sorted(str(site / n) for n in names)
     status = {r["file"].rsplit("/", 1)[-1]: r for r in got["recipes"]}
     assert status["broken.knot"]["status"] == "error" and status["broken.knot"]["page"] is None
     assert "error[K" in status["broken.knot"]["errors"][0]
     assert status["figure-eight.knot"]["closure"]["over"] == "4_1" and status["figure-eight.knot"]["ir"]["ok"]
-    assert status["clove-hitch.knot"]["closure"]["text"] == "2-component link"
+    assert status["two-half-hitches.knot"]["closure"]["text"] == "2-component link"
     index = (site / "index.html").read_text(encoding="utf-8")
     assert index.count('<article class="card') == 3
     assert index.count('<svg class="thumb"') == 2
-    for page in ("figure-eight.html", "clove-hitch.html"):
+    for page in ("figure-eight.html", "two-half-hitches.html"):
         assert f'href="{page}"' in index
         assert 'href="index.html"' in (site / page).read_text(encoding="utf-8")
     for b in svg_blocks(index):
