@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 import sys
 
 from ..topology import State
@@ -51,13 +50,12 @@ def cmd_check(args) -> int:
     return run.status
 
 
-_VISIT = re.compile(r"(?<![A-Za-z0-9_])C_?(\d+)\^?\{?[ul]")
-
-
 def written_crossings(text: str) -> int:
-    """How many crossings a word that is not a state names (distinct numbers of its visits):
-    the count a reader sees, kept in the JSON when the word is rejected."""
-    return len({int(n) for n in _VISIT.findall(text)})
+    """How many crossings a word that is not a state names (distinct numbers of the visits the
+    state parser reads in it): the count a reader sees, kept in the JSON when it is rejected."""
+    from ..topology.parse import tokenize
+
+    return len({v.number for comp in tokenize(text)[0] for v in comp.visits})
 
 
 def _ends_same_face(state: State) -> bool:

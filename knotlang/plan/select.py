@@ -17,11 +17,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import combinations, product
-from typing import Iterable, Sequence
+from typing import TYPE_CHECKING, Callable, Iterable, Sequence
 
 from ..topology.state import Move
 from .actions import Action, Grasp, actions_for, untouched_segments
 from .capability import Capability
+
+if TYPE_CHECKING:
+    from .plans import PlanResult
 
 Held = frozenset[tuple[str, str]]  # (segment name, "front" | "rear")
 
@@ -316,3 +319,28 @@ def select(plans: Iterable[Sequence[Move]], capability: Capability) -> Selection
         (rejected if isinstance(out, Rejection) else ranked).append(out)
     ranked.sort(key=lambda r: score(r, capability))
     return Selection(tuple(ranked), tuple(rejected), capability)
+
+
+def keeping_still(start, goal, capability: Capability, search: Callable[..., PlanResult]
+                  ) -> tuple[PlanResult, list[Realization]]:
+    """The plans from ``start`` to ``goal`` that ``capability`` can do, best first, without
+    those that carry an end it keeps still (``fix``: the compiler never moves one, I101).
+
+    ``search(**kw)`` runs the planner (``kw`` adds ``still=``). When every minimal plan
+    carries a kept end and ``start`` has no crossing, the shortest plans that never do are
+    searched for (longer ones). Returns the search result the ranking comes from, and the
+    ranking (empty when nothing will do)."""
+    still = capability.still_ends(goal.components)
+
+    def ranked(res) -> list[Realization]:
+        if not res.plans:
+            return []
+        return [r for r in select([p.moves for p in res.plans], capability).ranked
+                if not any(mv.raw.end in still for mv in r.moves)]
+
+    res = search()
+    out = ranked(res)
+    if not out and still and res.plans and start.n_crossings == 0:
+        res = search(still=still)
+        out = ranked(res)
+    return res, out

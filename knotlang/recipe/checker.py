@@ -145,7 +145,7 @@ def _plan(out: CheckedRecipe) -> None:
     r = out.recipe
     try:
         from ..plan import DEFAULT_LIMITS, plan
-        from ..plan.select import select
+        from ..plan.select import keeping_still
     except ImportError:  # pragma: no cover - the planner ships with knotlang
         out.diagnostics.append(_diag(UNREACHABLE, "this recipe gives only a goal and no planner is installed",
                                      r.goal.span))
@@ -153,18 +153,9 @@ def _plan(out: CheckedRecipe) -> None:
     from .constraints import capability_of
 
     try:
-        res = plan(out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16)
         cap = capability_of(r)
-        still = cap.still_ends(out.goal.components)
-
-        def keep_still(ranked):  # the compiler never carries a fixed end (I101), so neither may a plan
-            return [r for r in ranked if not any(mv.raw.end in still for mv in r.moves)]
-
-        ranked = keep_still(select([p.moves for p in res.plans], cap).ranked) if res.plans else []
-        if not ranked and still and res.plans and out.start.n_crossings == 0:
-            # every minimal plan moves a fixed end: the shortest plans that never do (longer)
-            res = plan(out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16, still=still)
-            ranked = keep_still(select([p.moves for p in res.plans], cap).ranked) if res.plans else []
+        res, ranked = keeping_still(out.start, out.goal, cap, lambda **kw: plan(
+            out.start, out.goal, limits=DEFAULT_LIMITS, max_plans=16, **kw))
         best = ranked[0] if ranked else None
     except ValueError as exc:
         out.diagnostics.append(_diag(UNREACHABLE, f"no plan reaches the goal: {exc}", r.goal.span))

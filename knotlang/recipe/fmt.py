@@ -169,43 +169,41 @@ class _Writer:
 
 def format_file(f: A.RecipeFile) -> str:
     """The canonical text of a parsed file (``fmt(fmt(x)) == fmt(x)``)."""
-    starts: dict[int, int] = {}
-    for line in _item_lines(f):
-        starts[line] = starts.get(line, 0) + 1
+    lines = list(_layout(f))
+    starts: dict[int, int] = {}  # how many written lines start on each source line
+    for item in lines:
+        if item is not None:
+            starts[item[1]] = starts.get(item[1], 0) + 1
     w = _Writer(f, starts)
-    for k, r in enumerate(f.recipes):
-        if k and w.lines and w.lines[-1] != "":
-            w.lines.append("")
-        head = f"knot {r.name}" + (f" {_q(r.title)}" if r.title is not None and not _has_title_item(r) else "")
-        w.emit(head + " {", r.span.line, 0)
-        for kind, span, payload in r.items:
-            if kind == "steps":
-                w.emit("steps {", span.line, 1)
-                for s in payload:
-                    w.emit(format_step(s), s.span.line, 2, end_line=s.span.end_line)
-                    if s.expect is not None:
-                        w.emit(f"expect {s.expect.text}", s.expect.span.line, 2)
-                w.emit("}", span.end_line, 1, comment_depth=2)
-            else:
-                w.emit(format_item(kind, payload), span.line, 1, end_line=span.end_line)
-        w.emit("}", r.span.end_line, 0, comment_depth=1)
+    for item in lines:
+        if item is None:  # between two recipes
+            if w.lines and w.lines[-1] != "":
+                w.lines.append("")
+            continue
+        text, line, depth, kw = item
+        w.emit(text, line, depth, **kw)
     w.rest()
     return "\n".join(w.lines) + "\n" if w.lines else ""
 
 
-def _item_lines(f: A.RecipeFile):
-    """The source line of every line :func:`format_file` writes, in the order it writes them."""
-    for r in f.recipes:
-        yield r.span.line
+def _layout(f: A.RecipeFile):
+    """Each line to write: ``(text, source line, depth, emit options)``, ``None`` between recipes."""
+    for k, r in enumerate(f.recipes):
+        if k:
+            yield None
+        head = f"knot {r.name}" + (f" {_q(r.title)}" if r.title is not None and not _has_title_item(r) else "")
+        yield head + " {", r.span.line, 0, {}
         for kind, span, payload in r.items:
-            yield span.line
             if kind == "steps":
+                yield "steps {", span.line, 1, {}
                 for s in payload:
-                    yield s.span.line
+                    yield format_step(s), s.span.line, 2, {"end_line": s.span.end_line}
                     if s.expect is not None:
-                        yield s.expect.span.line
-                yield span.end_line
-        yield r.span.end_line
+                        yield f"expect {s.expect.text}", s.expect.span.line, 2, {}
+                yield "}", span.end_line, 1, {"comment_depth": 2}
+            else:
+                yield format_item(kind, payload), span.line, 1, {"end_line": span.end_line}
+        yield "}", r.span.end_line, 0, {"comment_depth": 1}
 
 
 def _has_title_item(r: A.Recipe) -> bool:
