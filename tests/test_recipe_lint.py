@@ -208,3 +208,28 @@ def test_longer_than_minimum_with_a_clamped_end():
     rep = check_text(LONG_WITH_CLAMP, lint=True)
     (d,) = [d for d in rep.diagnostics if d.code == "K102"]
     assert "5 steps can be done in 4" in d.message
+
+
+ER_CLAMPED = """\
+knot er {
+  rope r length 0.8 m diameter 6 mm
+  fix r.E_r clamp
+  hands 1
+  steps {
+    move r.E_l over r sign - as C3
+    move r.E_l under C3.over -> C3 sign - as C2
+    move r.E_l over C3.over -> C2 sign - as C1  # knotc: allow K106
+  }
+  goal E_l - C1u- - C2l- - C3u- - C1l- - C2u- - C3l- - E_r
+  closure 3_1
+  tighten pull r.E_l, r.E_r
+}
+"""
+
+
+def test_regrasps_are_compared_with_plans_that_keep_the_clamped_end_still():
+    """The one-regrasp plans to this overhand carry the clamped E_r (the compiler refuses them,
+    I101); the plans that keep it still need 2 regrasps, as these steps do: no K103."""
+    pytest.importorskip("knotlang.plan")
+    rep = check_text(ER_CLAMPED, lint=True)
+    assert rep.ok and [d.code for d in rep.diagnostics] == []

@@ -105,41 +105,26 @@ def _against_planner(checked: CheckedRecipe) -> list[Diagnostic]:
     try:
         from ..plan import plan
         from ..plan.graph import Limits
-        from ..plan.select import Unrealizable, realize, select
+        from ..plan.select import Unrealizable, keeping_still, realize
     except ImportError:  # pragma: no cover - the planner ships with knotlang
         return []
     from .constraints import capability_of
 
     r = checked.recipe
     span = r.steps_span or r.span
-    try:
-        res = plan(checked.start, checked.final, limits=Limits(*PLAN_LIMITS), max_plans=16)
-    except ValueError:
-        return []
-    if not res.plans or not res.minimal:
-        return []  # no proof of a shorter plan within the bounds: say nothing
     mine = [st.move for st in checked.steps]
     try:
         cap = capability_of(r)
-        # only plans this recipe's robot can do count: e.g. none may move a fixed end
-        best = select([p.moves for p in res.plans], cap).best
         ours = realize(mine, cap)
+        # only plans this recipe's robot can do count, and none that carries a fixed end (when every
+        # minimal one does, the shortest that do not: what a goal-only recipe gets)
+        res, ranked = keeping_still(checked.start, checked.final, cap, lambda **kw: plan(
+            checked.start, checked.final, limits=Limits(*PLAN_LIMITS), max_plans=16, **kw))
     except (Unrealizable, ValueError):
         return []
-    if best is None:  # every minimal plan needs something this robot cannot do: a fixed end, say
-        still = cap.still_ends(checked.final.components)
-        if not still or checked.start.n_crossings:
-            return []
-        # the shortest plans that never carry the fixed ends, as a declarative recipe gets them
-        try:
-            res = plan(checked.start, checked.final, limits=Limits(*PLAN_LIMITS), max_plans=16, still=still)
-        except ValueError:
-            return []
-        if not res.plans or not res.minimal:
-            return []
-        best = select([p.moves for p in res.plans if not any(mv.raw.end in still for mv in p.moves)], cap).best
-        if best is None:
-            return []
+    if not res.plans or not res.minimal or not ranked:
+        return []  # no proof of a shorter plan within the bounds, or none this robot can do: say nothing
+    best = ranked[0]
     if len(mine) > best.n_t:
         return [_warn(LONGER_THAN_MINIMUM, f"these {len(mine)} steps can be done in {best.n_t} (the planner's "
                       f"minimum N_t for a {cap.name} robot with this recipe's fixed ends)", span,
