@@ -43,9 +43,9 @@ PAPER = {
 GRAPHS = [  # (knot, arrange, repeats factor, jobs to try)
     ("slipknot", False), ("slipknot", True), ("bowknot", False), ("bowknot", True),
     ("rosette-11-woven", False), ("rosette-11-woven", True),
-    ("rosette-9-laid", False), ("rosette-18-uuuul", False),
+    ("rosette-9-laid", False), ("rosette-18-uuuul", False), ("rosette-11-uuull", False),
 ]
-PLANS = ["slipknot", "bowknot", "rosette-11-woven", "rosette-9-laid", "rosette-18-uuuul"]
+PLANS = ["slipknot", "bowknot", "rosette-11-woven", "rosette-9-laid", "rosette-18-uuuul", "rosette-11-uuull"]
 
 
 def graph_bytes(g) -> int:

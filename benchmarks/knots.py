@@ -22,7 +22,9 @@
   knot (the size of the seed's ume-knot); ``rosette-9-laid`` (k = 9, r = 0.8, 45
   crossings) is the benchmark whose uncrossing graph has >= 100,000 states;
   ``rosette-18-uuuul`` (k = 18, r = 0.35) is a second 54-crossing knot with a
-  large uncrossing graph (~150,000 states).
+  large uncrossing graph (~150,000 states); ``rosette-11-uuull`` (k = 11, r = 0.7)
+  a third, whose 43,684-state graph is still small enough for a minimal plan with
+  AO_III within 10 s.
 
     python benchmarks/knots.py            # name, crossings, word of every knot
 """
@@ -163,6 +165,8 @@ KNOTS = {
                        "9-petal rosette laid in order: uncrossing graph >= 100,000 states"),
     "rosette-18-uuuul": (lambda: rosette(18, 0.35, "uuuul"),
                          "18-petal rosette, weave over x4 / under: 54 crossings, large graph"),
+    "rosette-11-uuull": (lambda: rosette(11, 0.7, "uuull"),
+                         "11-petal rosette, weave over x3 / under x2: 54 crossings, mid-size graph"),
 }
 
 

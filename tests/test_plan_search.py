@@ -11,9 +11,10 @@ from hypothesis import strategies as st
 
 from knotlang import State
 from knotlang.plan.graph import Limits, build_graph
-from knotlang.plan.search import astar, distance_bound, iterative, lower_bound
+from knotlang.plan.search import astar, distance_bound, iterative, lower_bound, sign_bound
 from knotlang.topology import project
-from knotlang.topology.moves import OP_INDEX
+from knotlang.topology.diagram import flatten
+from knotlang.topology.moves import OP_INDEX, successor_moves
 from strategies import knotted_curves, random_walks, several_polylines
 
 SETTINGS = settings(max_examples=50, deadline=None)
@@ -54,31 +55,67 @@ def distances_to_unknot(g) -> dict[int, int]:
     return dist
 
 
-def shortest_paths(g, dist) -> set[tuple[int, ...]]:
-    """Every minimal plan of the start, as move-index tuples (brute force)."""
+def shortest_paths(g, dist, movable=None, late_arrange: bool = False) -> set[tuple[int, ...]]:
+    """Every minimal plan of the start, as move-index tuples (brute force);
+    ``late_arrange``: only those in which every AO_III is followed by a move on one
+    of its crossings (an AO_III keeps its crossings' numbers as a set)."""
     out = set()
+    ao3 = OP_INDEX["AO_III"]
 
-    def walk(s, ks):
+    def walk(s, ks, last):
         if s == g.unknot:
             out.add(tuple(ks))
             return
-        for k, t, _ in g.out_edges(s):
-            if dist.get(t) == dist[s] - 1:
-                walk(t, ks + [k])
-    walk(0, [])
+        xs = [m[2] for m in successor_moves(g.flats[s], movable, g.arrange)] if late_arrange else None
+        for k, t, op in g.out_edges(s):
+            if dist.get(t) != dist[s] - 1:
+                continue
+            if late_arrange and last is not None and last.isdisjoint(xs[k]):
+                continue
+            walk(t, ks + [k], frozenset(xs[k]) if late_arrange and op == ao3 else None)
+    walk(0, [], None)
     return out
 
 
-@SETTINGS
-@given(ropes(components=2), st.booleans())
-def test_astar_finds_exactly_the_minimal_plans(state, arrange):
+def _check_minimal_plans(state, arrange):
     g = build_graph(state, arrange=arrange, jobs=1)
     dist = distances_to_unknot(g)
     res = astar(state, arrange=arrange, max_plans=1_000_000, tie_budget=None)
     assert res.n_t == dist[0]
     assert res.exhaustive
-    assert {p.steps for p in res.paths} == shortest_paths(g, dist)
+    movable = None if all(state.movable) else state.movable
+    assert {p.steps for p in res.paths} == shortest_paths(g, dist, movable, late_arrange=arrange)
     assert [p.steps for p in res.paths] == sorted(p.steps for p in res.paths)  # move order
+    return res
+
+
+@SETTINGS
+@given(ropes(components=2), st.booleans())
+def test_astar_finds_exactly_the_minimal_plans(state, arrange):
+    _check_minimal_plans(state, arrange)
+
+
+# A projected random walk whose minimal untying plan needs an AO_III: 8 moves without, 7 with.
+NEEDS_AO3 = ("E_l - C1u+ - C2u- - C3u- - C4u+ - C5u- - C6u+ - C7u- - C8u+ - C9l+ - C3l- - C10l- - C11l+ - "
+             "C12l- - C1l+ - C8l+ - C7l- - C6l+ - C9u+ - C2l- - C12u- - C11u+ - C10u- - C4l+ - C5l- - E_r")
+
+
+def test_astar_with_arrange_keeps_the_plans_that_need_ao3():
+    """Following only plans whose AO_IIIs come just before a move on their crossings
+    loses no plan length: here the only 7-move plans use an AO_III."""
+    s = State.parse(NEEDS_AO3)
+    assert astar(s).n_t == 8
+    res = _check_minimal_plans(s, True)
+    assert res.n_t == 7
+    assert all(OP_INDEX["AO_III"] in _ops(s, p) for p in res.paths)
+    # and all minimal plans, in any order, are 7 moves (the brute force without the rule)
+    g = build_graph(s, arrange=True, jobs=1)
+    assert len(shortest_paths(g, distances_to_unknot(g))) >= len(res.paths)
+
+
+def _ops(state, path):
+    from knotlang.plan.plans import follow
+    return [OP_INDEX[m.op] for m in follow(state, path, arrange=True)]
 
 
 @SETTINGS
@@ -89,8 +126,33 @@ def test_bounds_are_admissible_everywhere(state):
         dist = distances_to_unknot(g)
         h = distance_bound(g.flats[g.unknot])
         for s, d in dist.items():
-            assert lower_bound(g.flats[s]) <= d
+            assert sign_bound(g.flats[s]) <= lower_bound(g.flats[s]) <= d
             assert h(g.flats[s]) == lower_bound(g.flats[s])
+        # consistent: no transition lowers the bound by more than one
+        for s in range(g.n_expanded):
+            for _, t, _ in g.out_edges(s):
+                assert lower_bound(g.flats[s]) <= 1 + lower_bound(g.flats[t])
+
+
+@SETTINGS
+@given(ropes(crossings=6), ropes(crossings=6))
+def test_distance_bound_is_consistent_over_every_move(a, b):
+    """Between two states with every operation (crossing moves too) the bound
+    changes by at most one per move and is 0 at the target: so it is admissible."""
+    from knotlang.topology.word import canonical_word
+    h = distance_bound(flatten(b.word))
+    assert h(flatten(b.word)) == 0
+    here = h(flatten(a.word))
+    for m in a.moves(uncrossing=True, arrange=True, crossing=True):
+        assert abs(here - h(flatten(canonical_word(m.result.word)))) <= 1, m.op
+
+
+def test_bound_is_stronger_than_the_sign_count():
+    from knotlang.plan.search import kind_counts
+    s = State.parse(NEEDS_AO3)
+    un, up, on, op = kind_counts(flatten(s.word))
+    assert un + up + on + op == s.n_crossings
+    assert lower_bound(flatten(s.word)) >= max(up + op, un + on)
 
 
 @SETTINGS

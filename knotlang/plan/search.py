@@ -1,11 +1,13 @@
 """Shortest move sequences without building whole graphs (Wakamatsu §4, issue 4).
 
 * :func:`astar` -- best-first search to the unknotted state with an admissible,
-  consistent bound: a UO_II removes one positive and one negative crossing (a
-  bigon's two crossings have opposite signs), UO_I / UO_IV remove one crossing and
-  AO_III none, so at least ``max(positive, negative)`` moves remain. It keeps
-  expanding every state with ``f <= N_t*`` so that *all* minimal plans are
-  found (the plan selector chooses among them by regrasps).
+  consistent bound (:func:`lower_bound`: a UO_II removes one positive and one
+  negative crossing of the same *kind*, first visited over or first visited
+  under; UO_I / UO_IV remove one crossing and AO_III none). It keeps expanding
+  every state with ``f <= N_t*`` so that *all* minimal plans are found (the plan
+  selector chooses among them by regrasps). With AO_III it only follows plans in
+  which every AO_III comes just before a move on one of its crossings: every
+  plan can be reordered into one (:func:`astar`).
 * :func:`iterative` -- the seed's iterative algorithm: try to untie with as many
   UO_II as possible, i.e. the fewest UO_I / UO_IV (a 0-1 breadth-first search on
   that count); uncrossing moves only, as in the paper.
@@ -39,7 +41,6 @@ from ..topology.word import canonical_word
 from .graph import Limits
 
 _UO_II = OP_INDEX["UO_II"]
-_SIGN = bytes(code & 1 for code in range(256))  # translate table: 1 for a positive visit
 
 
 @dataclass(frozen=True)
@@ -70,18 +71,54 @@ class Search:
                 "expanded": self.expanded, "seconds": round(self.seconds, 6)}
 
 
-def sign_counts(flat) -> tuple[int, int]:
-    """``(positive, negative)`` crossings of a flat word."""
+_SIGN = bytes(code & 1 for code in range(256))  # translate table: 1 for a positive visit
+
+
+def sign_bound(flat) -> int:
+    """``max(positive, negative)`` crossings: :func:`lower_bound` without the kinds
+    (weaker, and cheaper: one pass in C)."""
     if isinstance(flat, bytes):
         pos = flat.translate(_SIGN).count(1) // 2
     else:
         pos = sum(c & 1 for c in flat) // 2
-    return pos, (len(flat) - flat.count(0)) // 2 - pos
+    return max(pos, (len(flat) - flat.count(0)) // 2 - pos)
+
+
+def kind_counts(flat) -> tuple[int, int, int, int]:
+    """Crossings of a flat word by kind and sign: ``(under-first negative,
+    under-first positive, over-first negative, over-first positive)``; a
+    crossing is *over-first* when the rope (components in order) reaches its
+    upper visit first."""
+    counts = [0, 0, 0, 0]
+    for k in crossing_kinds(flat).values():
+        counts[k] += 1
+    return counts[0], counts[1], counts[2], counts[3]
+
+
+def crossing_kinds(flat) -> dict[int, int]:
+    """Crossing number -> its kind and sign as an index of :func:`kind_counts`
+    (the low two bits of its first visit's code: over, positive)."""
+    kinds: dict[int, int] = {}
+    for code in flat:
+        if code and code >> 2 not in kinds:
+            kinds[code >> 2] = code & 3
+    return kinds
 
 
 def lower_bound(flat) -> int:
-    """Moves still needed to untie, at least: ``max(positive, negative)`` crossings."""
-    return max(sign_counts(flat))
+    """Moves still needed to untie, at least: ``max(u-, u+) + max(o-, o+)`` over
+    the :func:`kind_counts`.
+
+    Why: no move changes a crossing's kind -- removals delete visits and AO_III
+    swaps visits of *different* crossings, so a crossing's own two visits keep
+    their order. A UO_II removes a bigon: its two upper visits are adjacent and so
+    are its two lower ones, so both crossings are first reached on the same strand
+    (same kind), and they have opposite signs. UO_I / UO_IV remove one crossing,
+    AO_III none. So a move lowers ``max(-, +)`` of one kind by at most one and
+    leaves the other kind alone: the bound is admissible and consistent, and never
+    below the plain ``max(positive, negative)``."""
+    un, up, on, op = kind_counts(flat)
+    return max(un, up) + max(on, op)
 
 
 def unknot_flat(n_components: int):
@@ -238,17 +275,66 @@ def astar(state: State, *, arrange: bool = False, limits: Limits | None = None,
           max_plans: int = 64, tie_budget: int | None = TIE_BUDGET,
           still: frozenset = frozenset()) -> Search:
     """Minimal untying plans of ``state`` (up to ``max_plans``), best-first with
-    the bound :func:`lower_bound`; see :func:`_astar` for ``tie_budget``.
+    the bound :func:`lower_bound` (:func:`sign_bound` without AO_III, where the
+    kinds rarely prune: docs/planning.md); see :func:`_astar` for ``tie_budget``.
     ``still``: ends ``(component, "E_l"|"E_r")`` never pulled out (UO_IV): read
-    backwards, the tying plans never carry them (a clamped end)."""
+    backwards, the tying plans never carry them (a clamped end).
+
+    With ``arrange`` the search follows only plans in which every AO_III is
+    followed at once by a move on one of its three crossings (the plans found
+    are the minimal plans of that form). Nothing is lost: an AO_III followed by a
+    move on other crossings commutes with it -- a bigon, triangle, kink or end
+    move on crossings outside the triangle does not touch the triangle's faces
+    (a face bounded by other crossings cannot contain the triangle's rope, which
+    would have to cross its sides) -- so any plan can be rewritten, AO_IIIs
+    moved later, into one of that form with the same moves; and a plan cannot
+    end with an AO_III. A state reached by an AO_III is a node of its own,
+    ``(flat, frozenset(crossings))``, that expands only those moves. It halves
+    the states A* generates on rosette-9-laid (docs/planning.md)."""
     movable = None if all(state.movable) else state.movable
     still = frozenset(still)
+    if not arrange:  # the kinds prune < 2 % more here (docs/planning.md) and cost 15 %
+        return _astar(flatten(state.word), unknot_flat(len(state.components)),
+                      lambda flat: _moves.successors(flat, movable, False, still)[0], sign_bound,
+                      limits or Limits(), max_plans, "astar", tie_budget=tie_budget)
+    known: dict = {}  # bounds of the last expanded state's successors, from its own counts
 
-    def expand(flat):
-        return _moves.successors(flat, movable, arrange, still)[0]
+    def expand(node):
+        tag = _tag(node)
+        flat = node if tag is None else node[0]
+        kinds = crossing_kinds(flat)
+        counts = [0, 0, 0, 0]
+        for k in kinds.values():
+            counts[k] += 1
+        known.clear()
+        out = []
+        for r, op, xs in _moves.successor_moves(flat, movable, True, still):
+            if r is None or (tag is not None and tag.isdisjoint(xs)):
+                out.append(None)
+                continue
+            if op == "AO_III":
+                r = (r, frozenset(xs))
+                known[r] = max(counts[0], counts[1]) + max(counts[2], counts[3])
+            else:
+                c = counts.copy()
+                for x in xs:
+                    c[kinds[x]] -= 1
+                known[r] = max(c[0], c[1]) + max(c[2], c[3])
+            out.append(r)
+        return out
 
-    return _astar(flatten(state.word), unknot_flat(len(state.components)), expand, lower_bound,
+    def h(node):
+        v = known.get(node)
+        return v if v is not None else lower_bound(node if _tag(node) is None else node[0])
+
+    return _astar(flatten(state.word), unknot_flat(len(state.components)), expand, h,
                   limits or Limits(), max_plans, "astar", tie_budget=tie_budget)
+
+
+def _tag(node) -> frozenset | None:
+    """The AO_III crossings of a search node ``(flat, crossings)``, None for a plain
+    flat word (bytes, or a tuple of ints beyond 63 crossings)."""
+    return node[-1] if type(node) is tuple and node and type(node[-1]) is frozenset else None
 
 
 # --------------------------------------------------------------------------
@@ -341,12 +427,14 @@ def _neighbours(flat, components, arrange: bool) -> list:
 
 def distance_bound(target) -> Callable[[object], int]:
     """Moves from a state to ``target``, at least: every operation changes the
-    number of positive and of negative crossings by at most one each."""
-    tp, tq = sign_counts(target)
+    crossings of one kind only (:func:`lower_bound`; a CO_II adds a pair of one
+    kind, CO_I / CO_IV one crossing), the positive and the negative ones by at
+    most one each."""
+    t = kind_counts(target)
 
     def h(flat) -> int:
-        p, q = sign_counts(flat)
-        return max(abs(p - tp), abs(q - tq))
+        c = kind_counts(flat)
+        return max(abs(c[0] - t[0]), abs(c[1] - t[1])) + max(abs(c[2] - t[2]), abs(c[3] - t[3]))
     return h
 
 

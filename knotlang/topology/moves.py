@@ -353,8 +353,20 @@ def successors(flat, movable: Sequence[bool] | None = None, arrange: bool = Fals
     ``still``: ends ``(component, "E_l"|"E_r")`` that must not move: their UO_IV
     gets ``None`` in place of a result (the list keeps every move's index)."""
     descs = scan(flat, movable, arrange)
-    return ([None if still and d[0] == "UO_IV" and d[3] in still else _canonical_result(flat, d) for d in descs],
-            bytes(OP_INDEX[d[0]] for d in descs))
+    return ([_result(flat, d, still) for d in descs], bytes(OP_INDEX[d[0]] for d in descs))
+
+
+def _result(flat, d: Descriptor, still: frozenset):
+    return None if still and d[0] == "UO_IV" and d[3] in still else _canonical_result(flat, d)
+
+
+def successor_moves(flat, movable: Sequence[bool] | None = None, arrange: bool = False,
+                    still: frozenset = frozenset()) -> list[tuple[object, str, tuple[int, ...]]]:
+    """:func:`successors` with each move's operation and crossings: ``(result,
+    operation, crossing numbers of flat)``. The crossings of an AO_III keep their
+    set of numbers in its result (only their first visits can change order,
+    among themselves), which lets a search follow them across the move."""
+    return [(_result(flat, d, still), d[0], d[1]) for d in scan(flat, movable, arrange)]
 
 
 def expand(batch: Sequence, movable: Sequence[bool] | None = None, arrange: bool = False
