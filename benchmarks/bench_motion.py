@@ -78,7 +78,7 @@ def time_paths(paths, limits, cart, period, fk) -> list[dict]:
     for p in paths:
         uniform = follow(p.s, p.q, limits, cart, tool=p.tool, period=period, fk=fk, relax=False)
         ours = follow(p.s, p.q, limits, cart, tool=p.tool, period=period, fk=fk)
-        b = path_bound(p.s, p.q, limits, p.tool, cart)
+        b = path_bound(p.s, p.q, limits, p.tool, cart, fk)
         rows.append({"kind": kind_of(p), "uniform": uniform.duration, "ours": ours.duration,
                      "stop": stop_and_go(p, cart, limits, period, fk), "bound": b["bound"],
                      "which": max(("line", "arc", "joints", "curved"), key=lambda k: b[k]),

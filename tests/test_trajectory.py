@@ -267,6 +267,25 @@ def test_timing_under_the_local_speed_limit_holds_every_limit_and_beats_one_slow
     single = F.follow(s, q, lims, CART, tool=tool, joint_names=["j1", "j2"], fk=fk, relax=False)
     assert m.duration <= single.duration * (1 + 1e-12)
     assert m.duration >= path_bound(s, q, lims, tool, CART)["bound"] * (1 - 1e-6)
+    assert m.duration >= path_bound(s, q, lims, tool, CART, fk)["bound"] * (1 - 1e-6)
+
+
+def test_normal_jerk_cap_on_a_clothoid_and_a_circle():
+    """Where a straight run turns into a bend (curvature rising at rate c per metre of arc)
+    the sideways jerk at steady speed v is c v^3, so the speed is capped at (j / c)^(1/3); on a
+    circle the sideways jerk needs no third derivative and there is no cap."""
+    from knotlang.trajectory.bounds import normal_jerk_cap
+
+    c = 50.0  # 1/m^2
+    x1 = np.array([[1.0, 0.0, 0.0]])  # arc-length parameter: unit tangent
+    x2 = np.zeros((1, 3))  # curvature 0 where the bend starts
+    x3 = np.array([[0.0, c, 0.0]])  # d(curvature)/ds along the normal
+    cap = normal_jerk_cap(x1, x2, x3, CART)
+    assert cap[0] == pytest.approx((CART.jerk / c) ** (1 / 3), rel=1e-9)
+    assert cap[0] >= (CART.jerk / c) ** (1 / 3)  # rounded up: still a valid cap
+    k = 20.0  # a circle of radius 5 cm, unit speed parameter: x3 is along the tangent
+    circ = normal_jerk_cap(x1, np.array([[0.0, k, 0.0]]), np.array([[-k * k, 0.0, 0.0]]), CART)
+    assert np.isinf(circ[0])
 
 
 def test_speed_limit_stretches_split_at_the_bends():

@@ -173,7 +173,7 @@ def assemble(items: Sequence[JointPath | GripperAction], *, name: str, tool: str
             vs.append(m.velocities[1:])
             acs.append(m.accelerations[1:])
         if baseline:
-            bound = path_bound(item.s, item.q, limits, item.tool, cartesian)["bound"]
+            bound = path_bound(item.s, item.q, limits, item.tool, cartesian, fk)["bound"]
         else:
             bound = simple_bounds(item.q, limits, item.tool, cartesian)["bound"]
         figures.append(MoveFigures(item.label, item.step, m.length, m.duration, bound,

@@ -25,7 +25,9 @@ joint within its limits is faster. Their maximum is the bound reported.
   acceleration limits of joints and tool *along this path* (centripetal
   acceleration included), without jerk: the classic forward-backward pass on
   the phase plane (s, u = s'^2) on a grid (:func:`.speed.topp_speed`; exact up
-  to the grid's discretisation). Jerk limits can only add time.
+  to the grid's discretisation), with one jerk term: the speed cap that the tool's jerk
+  *across* the path imposes (:func:`normal_jerk_cap`, proof there: its normal component has no
+  ``s'''`` in it). Every other use of jerk can only add time.
 
 Lengths are the tool's own (the path parameter ``s`` of a backend may add a
 notional length for pure wrist roll, which no Cartesian limit applies to).
@@ -103,9 +105,63 @@ def simple_bounds(q: np.ndarray, joint_limits: Sequence[JointLimits], tool: np.n
     return out
 
 
+def normal_jerk_cap(x1: np.ndarray, x2: np.ndarray, x3: np.ndarray, cart: CartesianLimits) -> np.ndarray:
+    """The most path speed ``s'`` at each point that the tool's jerk *across* the path allows.
+
+    With ``x1, x2, x3`` the tool's first three derivatives along the path parameter, the tool's
+    acceleration is ``x1 s'' + x2 s'^2`` and its jerk ``x1 s''' + 3 x2 s' s'' + x3 s'^3``. For a
+    unit vector ``n`` square to ``x1`` the jerk's component ``n . jerk = 3 (n . x2) s' s'' +
+    (n . x3) s'^3`` has no ``s'''`` in it, and is at most the jerk's norm, ``j``. The
+    acceleration's component along ``t = x1 / |x1|`` gives ``|s''| <= (a + |t . x2| s'^2) / |x1|``.
+    So every trajectory along the path has, at every point (``s' >= 0``),
+    ``c3 s'^3 - c1 s' - j <= 0`` with ``c3 = |n . x3| - 3 |n . x2| |t . x2| / |x1|`` and
+    ``c1 = 3 |n . x2| a / |x1|``; when ``c3 > 0`` the cubic is ``-j`` at 0 and has one positive
+    root, beyond which it is positive: ``s'`` is at most that root. Any such ``n`` gives a valid
+    cap; two are taken (the least cap is kept): the parts of ``x3`` and of ``x2`` square to
+    ``x1``. It binds where the curvature changes fast on a nearly straight path (a line running
+    into a tight bend: turning the acceleration sideways takes jerk), not on a circle (there
+    ``n . x3 = 0``).
+    """
+    n1 = np.linalg.norm(x1, axis=1)
+    inv = 1.0 / np.maximum(n1, 1e-300)
+    t = x1 * inv[:, None]
+    tx2 = np.abs(np.sum(t * x2, axis=1))
+    cap = np.full(len(x1), np.inf)
+    for w in (x3, x2):
+        perp = w - np.sum(w * t, axis=1)[:, None] * t
+        norm = np.linalg.norm(perp, axis=1)
+        ok = (norm > 1e-9 * (1.0 + np.linalg.norm(w, axis=1))) & (n1 > 0)
+        n = perp / np.where(ok, norm, 1.0)[:, None]
+        nx2 = np.abs(np.sum(n * x2, axis=1))
+        c3 = np.abs(np.sum(n * x3, axis=1)) - 3.0 * nx2 * tx2 * inv
+        c1 = 3.0 * nx2 * cart.acceleration * inv
+        use = ok & (c3 > 0)
+        cap = np.minimum(cap, np.where(use, _cubic_root(np.where(use, c3, 1.0), c1, cart.jerk), np.inf))
+    return cap
+
+
+def _cubic_root(c3: np.ndarray, c1: np.ndarray, j: float) -> np.ndarray:
+    """The positive root of ``c3 x^3 - c1 x - j`` (``c3 > 0``, ``c1 >= 0``, ``j > 0``), by bisection,
+    rounded up (a cap from it stays a valid cap)."""
+    lo = np.zeros_like(c3)
+    hi = np.cbrt(j / c3) + np.sqrt(c1 / c3) + 1e-12  # there the cubic is >= 0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        neg = (c3 * mid * mid - c1) * mid - j < 0
+        lo, hi = np.where(neg, mid, lo), np.where(neg, hi, mid)
+    return hi
+
+
 def curved_bound(s: np.ndarray, q: np.ndarray, joint_limits: Sequence[JointLimits],
-                 tool: np.ndarray | None, cart: CartesianLimits, grid: float = GRID) -> float:
-    """Acceleration-limited time-optimal traversal of the path (no jerk), rest to rest."""
+                 tool: np.ndarray | None, cart: CartesianLimits, grid: float = GRID,
+                 jerk: bool = True, fk=None) -> float:
+    """Time-optimal traversal of the path under the acceleration limits and the tool's
+    normal-jerk speed cap (:func:`normal_jerk_cap`; ``jerk=False``: acceleration alone), rest to rest.
+
+    The jerk cap needs third derivatives of the path, which depend on how the path is
+    represented more than the second do: the spline through the tool points and the forward
+    kinematics ``fk`` of the joints' spline (what is followed and verified) differ by a few
+    per cent there. With ``fk`` the larger of both caps is used -- a valid cap for either."""
     from .speed import topp_speed
 
     s = np.asarray(s, dtype=float) - float(s[0])
@@ -126,14 +182,34 @@ def curved_bound(s: np.ndarray, q: np.ndarray, joint_limits: Sequence[JointLimit
     if sx is not None:
         x1, x2 = sx(g, 1), sx(g, 2)
         umax = np.minimum(umax, (cart.velocity / np.maximum(np.linalg.norm(x1, axis=1), 1e-150)) ** 2)
+        if jerk:
+            cap = normal_jerk_cap(x1, x2, sx(g, 3), cart)
+            if fk is not None:  # the path as followed: forward kinematics of the joints' spline
+                cap = np.maximum(cap, normal_jerk_cap(*_fk_derivatives(sq, fk, g, length), cart))
+            umax = np.minimum(umax, cap ** 2)
     speed = topp_speed(g, umax, q1, q2, alim, x1, x2, cart.acceleration)
     return float(np.sum(2 * np.diff(g) / np.maximum(speed[1:] + speed[:-1], 1e-300)))
 
 
+def _fk_derivatives(sq: CubicSpline, fk, g: np.ndarray, length: float):
+    """First three derivatives of ``fk(sq(s))`` on the uniform grid ``g`` (central differences;
+    the path continued straight past its ends, as :func:`.speed.derivatives` does)."""
+    h = float(g[1] - g[0])
+    ext = np.concatenate([g[0] - h * np.arange(3, 0, -1), g, g[-1] + h * np.arange(1, 4)])
+    q = sq(np.clip(ext, 0.0, length))
+    q[:3] += np.outer(ext[:3], sq(g[:1], 1)[0])
+    q[-3:] += np.outer(ext[-3:] - length, sq(g[-1:], 1)[0])
+    x = np.asarray(fk(q), dtype=float)
+    x1 = (x[4:-2] - x[2:-4]) / (2 * h)
+    x2 = (x[4:-2] - 2 * x[3:-3] + x[2:-4]) / h ** 2
+    x3 = (x[5:-1] - 2 * x[4:-2] + 2 * x[2:-4] - x[1:-5]) / (2 * h ** 3)
+    return x1, x2, x3
+
+
 def path_bound(s: np.ndarray, q: np.ndarray, joint_limits: Sequence[JointLimits],
-               tool: np.ndarray | None, cart: CartesianLimits) -> dict[str, float]:
-    """All four bounds and their maximum (``bound``), in seconds."""
+               tool: np.ndarray | None, cart: CartesianLimits, fk=None) -> dict[str, float]:
+    """All four bounds and their maximum (``bound``), in seconds (``fk``: see :func:`curved_bound`)."""
     out = simple_bounds(q, joint_limits, tool, cart)
-    out["curved"] = curved_bound(s, q, joint_limits, tool, cart)
+    out["curved"] = curved_bound(s, q, joint_limits, tool, cart, fk=fk)
     out["bound"] = max(out["line"], out["arc"], out["joints"], out["curved"])
     return out

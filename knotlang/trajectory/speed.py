@@ -306,7 +306,19 @@ def chain_under_target(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence
     ``(value / limit) ** (1 / order)`` over every joint and tool limit (what
     the follower checks), and the profile's arc length there (which stretch
     broke a limit). Returns ``None`` if the slow-downs do not converge.
+
+    A stretch that breaks a limit only on the half next to its slower knot (a
+    run braking into a bend) is first slowed there alone; if that does not
+    converge, every offending stretch is slowed as a whole (which always gets
+    there: measured on the granny for the hand, the first way alone left a carry
+    to the uniform profile, 9 s slower).
     """
+    chain = _chain(d, v, joint_limits, cart, usage, rounds, True)
+    return chain if chain is not None else _chain(d, v, joint_limits, cart, usage, rounds, False)
+
+
+def _chain(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence[JointLimits],
+           cart: CartesianLimits, usage: Usage, rounds: int, halves: bool) -> Chain | None:
     ki = zigzag(v)
     g = d.g
     sk = g[ki]
@@ -339,11 +351,24 @@ def chain_under_target(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence
         over = ratio > USE + 0.002
         worst = np.zeros(nseg)
         np.maximum.at(worst, seg[over], ratio[over])
+        lo = np.full(nseg, np.inf)
+        hi = np.full(nseg, -np.inf)
+        np.minimum.at(lo, seg[over], s_at[over])
+        np.maximum.at(hi, seg[over], s_at[over])
         for i in np.nonzero(worst)[0].tolist():
             r = (float(worst[i]) / USE) ** STEP
-            speed[i] /= r
             acc[i] /= r * r
             jerk[i] /= r ** 3
-            w[i] /= r
-            w[i + 1] /= r
+            # a stretch that breaks a limit only on the half next to its slower knot (a run
+            # braking into a bend) is slowed there: gentler ramps and that knot slower; its
+            # faster knot and top speed stay
+            mid = 0.5 * (sk[i] + sk[i + 1])
+            if halves and w[i + 1] < w[i] and lo[i] >= mid:
+                w[i + 1] /= r
+            elif halves and w[i] < w[i + 1] and hi[i] <= mid:
+                w[i] /= r
+            else:
+                speed[i] /= r
+                w[i] /= r
+                w[i + 1] /= r
     return None
