@@ -170,7 +170,8 @@ def _enumerate(start: int, goal: int, edges, on_path, limit: int) -> tuple[list[
 # --------------------------------------------------------------------------
 
 def _astar(start, goal, expand, h, limits: Limits, max_plans: int, method: str,
-           below: int | None = None, tie_budget: int | None = None) -> Search:
+           below: int | None = None, tie_budget: int | None = None,
+           plain: Callable | None = None) -> Search:
     """Best-first search with the consistent bound ``h``. Once the first plan is
     found (its length N_t* is then proved minimal), the states with ``f = N_t*``
     are expanded too, so that every minimal plan is enumerated -- at most
@@ -224,6 +225,14 @@ def _astar(start, goal, expand, h, limits: Limits, max_plans: int, method: str,
                 edges[k] = -1
                 continue
             t = ids.get(r)
+            if t is None and plain is not None:
+                # a node that expands a subset of the moves of a known plain node no
+                # closer to the start is that node (its plans are among the plain one's)
+                p_ = plain(r)
+                if p_ is not None:
+                    t_ = ids.get(p_)
+                    if t_ is not None and g[t_] <= gs:
+                        t = t_
             if t is None:
                 hr = h(r)
                 if below is not None and best is None and gs + hr >= below:
@@ -289,8 +298,10 @@ def astar(state: State, *, arrange: bool = False, limits: Limits | None = None,
     would have to cross its sides) -- so any plan can be rewritten, AO_IIIs
     moved later, into one of that form with the same moves; and a plan cannot
     end with an AO_III. A state reached by an AO_III is a node of its own,
-    ``(flat, frozenset(crossings))``, that expands only those moves. It halves
-    the states A* generates on rosette-9-laid (docs/planning.md)."""
+    ``(flat, frozenset(crossings))``, that expands only those moves -- unless the
+    state is known as a plain node no further from the start, which stands in for
+    it (so other orders of the same moves may be listed too). It halves the
+    states A* generates on rosette-9-laid (docs/planning.md)."""
     movable = None if all(state.movable) else state.movable
     still = frozenset(still)
     if not arrange:  # the kinds prune < 2 % more here (docs/planning.md) and cost 15 %
@@ -308,8 +319,8 @@ def astar(state: State, *, arrange: bool = False, limits: Limits | None = None,
             counts[k] += 1
         known.clear()
         out = []
-        for r, op, xs in _moves.successor_moves(flat, movable, True, still):
-            if r is None or (tag is not None and tag.isdisjoint(xs)):
+        for r, op, xs in _moves.successor_moves(flat, movable, True, still, tag):
+            if r is None:
                 out.append(None)
                 continue
             if op == "AO_III":
@@ -328,7 +339,8 @@ def astar(state: State, *, arrange: bool = False, limits: Limits | None = None,
         return v if v is not None else lower_bound(node if _tag(node) is None else node[0])
 
     return _astar(flatten(state.word), unknot_flat(len(state.components)), expand, h,
-                  limits or Limits(), max_plans, "astar", tie_budget=tie_budget)
+                  limits or Limits(), max_plans, "astar", tie_budget=tie_budget,
+                  plain=lambda node: node[0] if _tag(node) is not None else None)
 
 
 def _tag(node) -> frozenset | None:

@@ -361,12 +361,15 @@ def _result(flat, d: Descriptor, still: frozenset):
 
 
 def successor_moves(flat, movable: Sequence[bool] | None = None, arrange: bool = False,
-                    still: frozenset = frozenset()) -> list[tuple[object, str, tuple[int, ...]]]:
+                    still: frozenset = frozenset(), on: frozenset | None = None
+                    ) -> list[tuple[object, str, tuple[int, ...]]]:
     """:func:`successors` with each move's operation and crossings: ``(result,
     operation, crossing numbers of flat)``. The crossings of an AO_III keep their
     set of numbers in its result (only their first visits can change order,
-    among themselves), which lets a search follow them across the move."""
-    return [(_result(flat, d, still), d[0], d[1]) for d in scan(flat, movable, arrange)]
+    among themselves), which lets a search follow them across the move.
+    ``on``: only moves on one of these crossings get a result (the others None)."""
+    return [(None if on is not None and on.isdisjoint(d[1]) else _result(flat, d, still), d[0], d[1])
+            for d in scan(flat, movable, arrange)]
 
 
 def expand(batch: Sequence, movable: Sequence[bool] | None = None, arrange: bool = False
