@@ -191,3 +191,18 @@ def test_tie_budget_and_bounds_are_reported():
     assert first.n_t == 3 and not first.exhaustive and first.paths
     stopped = astar(s, limits=Limits(max_states=2))
     assert not stopped.complete and stopped.stopped == "max-states" and not stopped.paths
+
+
+def test_progress_reports_without_changing_the_result(monkeypatch):
+    """A long search reports its status through ``Limits.progress`` (the CLI shows it on a
+    terminal) at most twice a second, and finds the same plans."""
+    import knotlang.plan.search as S
+
+    s = State.parse(NEEDS_AO3)
+    quiet = astar(s, arrange=True)
+    ticks = iter(range(10**9))
+    monkeypatch.setattr(S.time, "perf_counter", lambda: next(ticks) * 0.3)  # 0.3 s per call
+    seen: list[str] = []
+    loud = astar(s, arrange=True, limits=Limits(progress=seen.append))
+    assert [p.steps for p in loud.paths] == [p.steps for p in quiet.paths]
+    assert seen and all(m.startswith("astar: ") and " states, " in m for m in seen)

@@ -102,9 +102,13 @@ def cmd_plan(args) -> int:
             return status
     if args.method == "iterative" and args.arrange:
         args.parser.error("--method iterative uses uncrossing moves only; drop --arrange")
+    from ..report.progress import Progress
+
+    progress = Progress()  # on a terminal only
+    limits = Limits(args.max_states, args.timeout, progress if progress.enabled else None)
     t0 = time.perf_counter()
     res = make_plans(source, target, arrange=args.arrange, method=args.method,
-                     limits=Limits(args.max_states, args.timeout), max_plans=args.plans)
+                     limits=limits, max_plans=args.plans)
     chosen, selection = _choose(res.plans, cap)
     if (cap is not None and selection is not None and not selection["realized"] and source.n_crossings == 0
             and args.method == "astar" and res.plans):
@@ -112,13 +116,14 @@ def cmd_plan(args) -> int:
         still = cap.still_ends(target.components)
         if still:
             kept = make_plans(source, target, arrange=args.arrange, method=args.method,
-                              limits=Limits(args.max_states, args.timeout), max_plans=args.plans, still=still)
+                              limits=limits, max_plans=args.plans, still=still)
             kept_chosen, kept_selection = _choose(kept.plans, cap)
             if kept_selection is not None and kept_selection["realized"]:
                 kept_selection["still"] = sorted(f"{target.components[i].name}.{e}" for i, e in still)
                 kept_selection["minimal_moves"] = len(res.plans[0].moves)
                 res, chosen, selection = kept, kept_chosen, kept_selection
     seconds = time.perf_counter() - t0
+    progress.done()
     if res.search.stopped:
         if res.search.stopped == "max-states" and args.max_states is None:
             from ..plan.plans import SEARCH_STATES

@@ -40,10 +40,13 @@ BATCH = 256  # states per pool task
 
 @dataclass
 class Limits:
-    """Bounds on a search; ``None`` means unbounded."""
+    """Bounds on a search; ``None`` means unbounded. ``progress``: called with a
+    one-line status about twice a second while a search runs (the CLI shows it
+    on a terminal); it does not change any result."""
 
     max_states: int | None = None
     timeout: float | None = None
+    progress: Callable[[str], None] | None = field(default=None, compare=False, repr=False)
 
     @property
     def bounded(self) -> bool:
@@ -230,10 +233,12 @@ def _start_flat(state: State):
 
 
 class _Progress:
-    """Progress on stderr, only when it is a terminal."""
+    """Progress on stderr, only when it is a terminal -- or to the limits'
+    ``progress`` callback when there is one."""
 
-    def __init__(self, enabled: bool | None = None):
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
+    def __init__(self, enabled: bool | None = None, callback: Callable[[str], None] | None = None):
+        self.callback = callback
+        self.enabled = callback is not None or (sys.stderr.isatty() if enabled is None else enabled)
         self.last = time.monotonic()
         self.t0 = self.last
 
@@ -244,12 +249,15 @@ class _Progress:
         if force or now - self.last >= 0.5:
             self.last = now
             rate = g.n_expanded / max(now - self.t0, 1e-9)
-            sys.stderr.write(f"\r  {g.n_states} states, {g.n_transitions} transitions, "
-                             f"{rate:,.0f} states/s ")
+            text = f"{g.n_states} states, {g.n_transitions} transitions, {rate:,.0f} states/s"
+            if self.callback is not None:
+                self.callback(f"graph: {text}")
+                return
+            sys.stderr.write(f"\r  {text} ")
             sys.stderr.flush()
 
     def done(self) -> None:
-        if self.enabled:
+        if self.enabled and self.callback is None:
             sys.stderr.write("\r\033[K")
             sys.stderr.flush()
 
@@ -291,7 +299,7 @@ def build_graph(state: State, *, arrange: bool = False, limits: Limits | None = 
     jobs = default_jobs() if jobs is None else max(1, jobs)
     g = StateGraph(tuple(state.components), arrange)
     movable = None if all(g.movable) else g.movable
-    show = _Progress(progress)
+    show = _Progress(progress, limits.progress)
     t0 = time.perf_counter()
     deadline = None if limits.timeout is None else t0 + limits.timeout
     start = _start_flat(state)

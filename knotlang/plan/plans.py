@@ -16,7 +16,7 @@ crossing the user wrote under that name.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 from ..topology import moves as _moves
@@ -175,7 +175,7 @@ def untying_plans(state: State, *, arrange: bool = False, method: str = "astar",
     leave them where they are (A* only), longer than the minimal ones if need be."""
     limits = limits or Limits()
     if limits.max_states is None:
-        limits = Limits(SEARCH_STATES, limits.timeout)
+        limits = replace(limits, max_states=SEARCH_STATES)
     if method == "iterative":
         if still:
             raise ValueError("the iterative algorithm cannot keep ends still; use method 'astar'")
@@ -229,9 +229,9 @@ def general_plans(source: State, target: State, *, arrange: bool = False,
         return PlanResult(plans, res.search, res.minimal, res.exhaustive, res.note)
     limits = limits or Limits()
     v, pairs = valley(source, target, arrange=arrange, limits=limits, max_plans=max_plans)
-    proof_limits = limits if limits.bounded else Limits(max_states=PROOF_STATES)
+    proof_limits = limits if limits.bounded else replace(limits, max_states=PROOF_STATES)
     if limits.timeout is not None:
-        proof_limits = Limits(proof_limits.max_states, max(0.0, limits.timeout - v.seconds))
+        proof_limits = replace(proof_limits, timeout=max(0.0, limits.timeout - v.seconds))
     proof = between(source, target, arrange=arrange, limits=proof_limits, max_plans=max_plans,
                     below=v.n_t)
     search = Search("valley+astar", states=v.states + proof.states,

@@ -30,7 +30,7 @@ import heapq
 import time
 from array import array
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 from ..topology import moves as _moves
@@ -129,9 +129,17 @@ class _Clock:
     def __init__(self, limits: Limits):
         self.t0 = time.perf_counter()
         self.deadline = None if limits.timeout is None else self.t0 + limits.timeout
+        self.progress = limits.progress
+        self.shown = self.t0
 
-    def over(self) -> bool:
-        return self.deadline is not None and time.perf_counter() > self.deadline
+    def over(self, status: Callable[[], str] | None = None) -> bool:
+        """Past the timeout? Also passes ``status()`` to the limits' progress
+        callback, at most twice a second."""
+        now = time.perf_counter()
+        if self.progress is not None and status is not None and now - self.shown >= 0.5:
+            self.shown = now
+            self.progress(status())
+        return self.deadline is not None and now > self.deadline
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.t0
@@ -213,7 +221,10 @@ def _astar(start, goal, expand, h, limits: Limits, max_plans: int, method: str,
                 best = g[s]
                 ties_left = tie_budget
             continue
-        if len(succ) & 63 == 0 and clock.over():
+        if len(succ) & 63 == 0 and clock.over(
+                lambda: f"{method}: {len(flats):,} states, {len(succ):,} expanded, "
+                        + (f"{best}-move plan found, listing the others" if best is not None
+                           else f"no plan shorter than {f} moves")):
             res.complete, res.stopped = False, "timeout"
             break
         results = expand(flats[s])
@@ -382,7 +393,9 @@ def iterative(state: State, *, limits: Limits | None = None) -> Search:
         if flats[s] == goal_flat:
             found = s if found is None else found
             continue
-        if len(succ_count) & 255 == 0 and clock.over():
+        if len(succ_count) & 255 == 0 and clock.over(
+                lambda: f"iterative: {len(flats):,} states, {len(succ_count):,} expanded, "
+                        f"{cost[s]} UO_I / UO_IV so far"):
             res.complete, res.stopped = False, "timeout"
             break
         results, ops = _moves.successors(flats[s], movable, False)
@@ -466,7 +479,7 @@ def valley(source: State, target: State, *, arrange: bool = False,
     for st in (source, target):
         budget = None if limits.timeout is None else max(0.0, limits.timeout - clock.elapsed())
         graphs.append(build_graph(st, arrange=arrange, jobs=1,
-                                  limits=Limits(limits.max_states, budget)))
+                                  limits=replace(limits, timeout=budget)))
     gs_, gt = graphs
     res.states = gs_.n_states + gt.n_states
     res.transitions = gs_.n_transitions + gt.n_transitions
