@@ -145,3 +145,21 @@ def test_a_refusal_counts_the_candidates_left_out_before_dragging():
     assert "2 give another crossing state" in msg
     assert "5 more left out before dragging" in msg
     assert "left out" not in Tally(seen=3, tried=3, wrong=3).reason()
+
+
+def test_a_bight_too_short_to_reach_is_told_with_its_figures(tmp_path, capsys):
+    """From above, the slipknot's second step lays a bight of the standing part between the two
+    crossings step 1 made across the bow; when no bight can be generated the refusal says how much
+    rope that strand has and how far each leg would have to reach (docs/backends.md)."""
+    from knotlang.cli import main
+    from knotlang.ir.realize import Tally
+
+    msg = Tally(short_bight=(0.06, 0.025, 0.046)).reason()
+    assert "0 candidate paths tried" in msg
+    assert "has 0.06 m of rope between its crossings or clamp" in msg
+    assert "each leg would need more than 0.05 m" in msg
+    out = tmp_path / "slip.json"
+    assert main(["compile", str(RECIPES / "slipknot.knot"), "--backend", "scara", "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "error[I100]: step 2 (CO_II)" in err and "a bight of the strand to carry has" in err
+    assert not out.exists()

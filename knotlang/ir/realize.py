@@ -798,7 +798,7 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                 if f_here in shared:
                     for ang in (90.0, 65.0, 115.0, 45.0, 135.0):
                         u = math.cos(math.radians(ang)) * v - side * math.sin(math.radians(ang)) * _perp(v)
-                        for d in (0.03, 0.05, 0.08):
+                        for d in BIGHT_DEPTHS:
                             dest = P + d * u
                             if fr.lay.region_at(dest) != f_there:
                                 continue
@@ -851,6 +851,9 @@ def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
 #: for a bight laid across its own segment: the rope it is laid across stays this far (m) from the
 #: lifted part (its legs' leave points)
 FOLD_GAP = 0.03
+#: how far (m) beyond the strand it crosses a bight's apex is put down (along the direction of
+#: the carry, 45-135 degrees to that strand)
+BIGHT_DEPTHS = (0.03, 0.05, 0.08)
 
 
 def _double_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
@@ -1413,6 +1416,9 @@ class Tally:
     rigid: str | None = None  # the name of the rigid object the end would pass under, if one
     short_end: tuple[float, float] | None = None  # no carry generated: (rope past the end's last
     # crossing or clamp, distance from there to the segment to cross), m, when the first is the shorter
+    short_bight: tuple[float, float, float] | None = None  # CO_II, no bight generated: (rope of the
+    # strand to carry between its anchors, how far the strand to cross lies from the farther anchor,
+    # the least leg that reaches across), m
 
     def reason(self) -> str:
         rear = (f"; {self.rear} more would pass the carried rope under the rope it crosses, which a "
@@ -1437,6 +1443,11 @@ class Tally:
         if self.short_end is not None:
             short = (f"; the end has {self.short_end[0]:.2f} m of rope past its last crossing, and the segment "
                      f"it must cross lies {self.short_end[1]:.2f} m from there")
+        if self.short_bight is not None:
+            rope, far, need = self.short_bight
+            short += (f"; a bight of the strand to carry has {rope:.2f} m of rope between its crossings or "
+                      f"clamp, and the strand it must cross lies {far:.2f} m from the farther of them: each "
+                      f"leg would need more than {need:.2f} m to lay the bight across it")
         counts = [", ".join(why)] if why else []
         if self.seen > self.tried:  # (the cheap tests of _path_ok, before any drag)
             counts.append(f"{self.seen - self.tried} more left out before dragging: the gripper's path would "
@@ -1565,6 +1576,44 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         yield Realized(mm, lay, aa, n)
     if tally.seen == 0 and move.op == "CO_IV" and move.raw.end is not None and not tally.end_under:
         tally.short_end = _end_out_of_rope(lay, move)
+    if tally.seen == 0 and move.op == "CO_II":
+        tally.short_bight = _bight_out_of_rope(lay, move, fixed, front)
+
+
+def _bight_out_of_rope(lay: Layout, move: Move, fixed: frozenset[tuple[int, str]],
+                       front: bool) -> tuple[float, float, float] | None:
+    """For a CO_II with no candidate at all: when the strand to carry is tied down at both
+    ends of its segment (crossings, or a fixed end) and half its rope -- one leg of a bight
+    grasped in the middle -- is shorter than the way from the farther anchor to the nearest
+    place a bight is put down (across the strand to cross, :data:`BIGHT_DEPTHS` beyond it at
+    45 degrees or more), ``(its rope, that anchor's distance, the leg needed)``; else ``None``
+    (the want of room is elsewhere). ``front``: only the strand laid on top can be carried."""
+    a, b = move.raw.segments
+    if a == b:
+        return None
+    dg = lay.state.diagram
+    beyond = min(BIGHT_DEPTHS) * math.sin(math.radians(45.0))
+    worst = None
+    for moved, crossed in ([(a, b)] if front else [(a, b), (b, a)]):
+        sp = lay.span(moved)
+        c = sp.component
+        ref = dg.segment(moved)
+        free = (ref.index == 0 and (c, "E_l") not in fixed) or \
+            (ref.index == len(lay.visit_s[c]) and (c, "E_r") not in fixed)
+        if free or not move.source.movable[c]:
+            return None  # a free end carries that strand: another family, not a bight's reach
+        far = 0.0
+        for s_ in (sp.start, sp.end):
+            got = _gap_to(lay, crossed, lay.shape.point(c, s_), inset=0.02)
+            if got is None:
+                return None
+            far = max(far, got[0])
+        rope, need = sp.end - sp.start, far + beyond
+        if rope / 2 >= need:
+            return None
+        if worst is None or need - rope / 2 < worst[2] - worst[0] / 2:
+            worst = (rope, far, need)
+    return worst
 
 
 def _end_out_of_rope(lay: Layout, move: Move) -> tuple[float, float] | None:
