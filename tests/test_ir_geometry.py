@@ -15,7 +15,7 @@ from knotlang import State
 from knotlang.ir.geometry import g2_quintic, kpo_cubic, kpo_path
 from knotlang.ir.layout import Layout
 from knotlang.ir.realize import NotRealizable, PlanNotRealizable, realize, realize_plan
-from knotlang.ir.rope_model import RopeTaut, drag, restack, straight
+from knotlang.ir.rope_model import RopeTaut, crossings, drag, restack, straight
 from knotlang.topology.projection import project
 
 coord = st.floats(-0.3, 0.3, allow_nan=False)
@@ -142,6 +142,29 @@ def test_carried_over_lies_on_top():
         (c, s_up, _), = [v for v in after.crossing_s(1) if v[2]]
         assert (s_up > 0.5) == upper_is_end
         assert project([p for p, _ in after.polylines]) == after.state
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.one_of(st.floats(-0.05, 0.05), st.integers(-10, 10).map(lambda i: i * 0.005)),
+       st.floats(-0.0049, 0.0049), st.sampled_from(["rope", "rod"]),
+       st.booleans(), st.sampled_from(["over", "under"]))
+def test_a_crossing_slid_past_a_vertex_keeps_who_is_on_top(x0, dx, kind, moved_on_top, level):
+    # a rope lying across a strand that stays put (a rope or a rod, discretized every 5 mm) is
+    # shifted along it by less than a vertex spacing; the crossing slides, often past one of the
+    # strand's vertices, or starts on one (either edge may report it): it is the same crossing, so
+    # the order stays whatever the carry's level. (Matched per edge, it took the carry's level: a clove hitch's tuck flipped
+    # its rope over the rod on one CPU and not on another.)
+    n = 41
+    base = np.column_stack([np.linspace(-0.1, 0.1, n), np.zeros(n)])
+    moved = np.column_stack([np.full(n, x0), np.linspace(-0.1, 0.1, n)])
+    sh0 = straight(["a", "b"], [kind, "rope"], [0.2, 0.2], [0.006, 0.006])
+    sh = type(sh0)(sh0.names, sh0.kinds, sh0.lengths, sh0.diameters, sh0.base_z, (base, moved), {})
+    (x,) = crossings(sh.xy)
+    sh.upper[x.key] = x.b if moved_on_top else x.a
+    new = moved + np.array([dx, 0.0])
+    after = restack(sh, 1, new, level, n // 2)
+    (y,) = crossings(after.xy)
+    assert (after.upper[y.key][0] == 1) == moved_on_top
 
 
 # --------------------------------------------------------------------------

@@ -259,12 +259,20 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
     near = 2.5 * d_rope + (0.5 * d_max if d_max > d_rope else 0.0)  # an object's half-width too
     near_x = np.hypot(P[:, None, 0] - X[None, :, 0], P[:, None, 1] - X[None, :, 1]) < near \
         if len(X) else np.zeros((len(P), 0), dtype=bool)
+    # a rigid object stands clear of the table (its underside above a flat rope's top,
+    # :func:`.rope_model.straight`): rope whose top is below the object's underside (lying on the
+    # table, not raised over a crossing) may lie under the object's edge without touching it
+    Z = np.concatenate([np.interp(np.arange(len(xy)) * lay.shape.spacing(c), s_all, p3[:, 2])
+                        for c, (xy, (p3, s_all)) in enumerate(zip(lay.shape.xy, lay.polylines))])
+    rigid = np.array([lay.shape.kinds[c] != "rope" for c in C])
+    top, under = np.where(rigid, np.inf, Z + R), np.where(rigid, Z - R, -np.inf)
     sep = math.inf
     for lo in range(0, len(P), 200):
         Q = P[lo:lo + 200]
         d = np.hypot(Q[:, None, 0] - P[None, :, 0], Q[:, None, 1] - P[None, :, 1])
         d = d - R[lo:lo + 200, None] - R[None, :]  # the gap between the surfaces
         same = (C[lo:lo + 200, None] == C[None, :]) & (np.abs(S[lo:lo + 200, None] - S[None, :]) < ignore)
+        same |= (top[lo:lo + 200, None] < under[None, :]) | (under[lo:lo + 200, None] > top[None, :])
         if len(X):
             same |= (near_x[lo:lo + 200, None, :] & near_x[None, :, :]).any(axis=2)
         d = np.where(same, np.inf, d)

@@ -53,6 +53,9 @@ EdgePair = tuple[Edge, Edge]  # sorted
 SPACING = 0.005
 #: stretch tolerated when a leg is pulled straight (a rope gives a little)
 STRETCH = 0.002
+#: how far along a strand that stayed put (in its vertex spacings) its crossing with a moved
+#: strand may slide and still be the same crossing, keeping who is on top (:func:`restack`)
+SLIDE = 1.0
 
 
 class RopeTaut(Exception):
@@ -423,10 +426,13 @@ def restack(shape: RopeShape, c: int, new_xy: np.ndarray, level: str, grasp: int
     at every crossing, by the rules in the module docstring.
 
     A crossing of a moved strand with a strand that stayed put is the same
-    crossing as before, slid along the moved strand, when the unmoved edge
-    crossed the moved component there before: it keeps its order. Matching is
-    by position along the unmoved edge, nearest first. ``found`` /
-    ``found_new``: the crossings before / after, when already known.
+    crossing as before, slid along the moved strand, when the unmoved strand
+    crossed the moved component near there before (at most :data:`SLIDE`
+    vertex spacings along it): it keeps its order. Matching is by arc length
+    along the unmoved component, nearest first, not per edge: a crossing that
+    slides past one of the unmoved strand's vertices (or one that lies on a
+    vertex, which either edge may report) is still the same crossing. ``found`` / ``found_new``: the
+    crossings before / after, when already known.
     """
     old = shape.xy[c]
     moved_v = np.any(new_xy != old, axis=1)
@@ -434,24 +440,27 @@ def restack(shape: RopeShape, c: int, new_xy: np.ndarray, level: str, grasp: int
     xy = list(shape.xy)
     xy[c] = new_xy
     # before the move: crossings of each edge that stays put with component c (t on it, c on top?)
-    before: dict[Edge, list[tuple[float, bool]]] = {}
+    # before the move: crossings of each unmoved component with component c, by arc length along
+    # the unmoved one (and whether c was on top)
+    before: dict[int, list[tuple[float, bool]]] = {}
     for x in crossings(shape.xy) if found is None else found:
         for st, ts, mv in ((x.a, x.ta, x.b), (x.b, x.tb, x.a)):
             if mv[0] != c or (st[0] == c and moved_e[st[1]]):
                 continue
-            before.setdefault(st, []).append((ts, shape.upper[x.key] == mv))
+            before.setdefault(st[0], []).append(((st[1] + ts) * shape.spacing(st[0]), shape.upper[x.key] == mv))
     new_found = crossings(xy) if found_new is None else found_new
-    after: dict[Edge, list[tuple[float, int]]] = {}
+    after: dict[int, list[tuple[float, int]]] = {}
     for i, x in enumerate(new_found):
         ma = x.a[0] == c and bool(moved_e[x.a[1]])
         mb = x.b[0] == c and bool(moved_e[x.b[1]])
         if ma != mb:
             st, ts = (x.b, x.tb) if ma else (x.a, x.ta)
-            after.setdefault(st, []).append((ts, i))
+            after.setdefault(st[0], []).append(((st[1] + ts) * shape.spacing(st[0]), i))
     kept: dict[int, bool] = {}  # new crossing index -> moved strand on top
-    for st, news in after.items():
-        olds = list(before.get(st, []))
-        pairs = sorted((abs(tn - to), i, j) for i, (tn, _) in enumerate(news) for j, (to, _) in enumerate(olds))
+    for comp, news in sorted(after.items()):
+        olds = list(before.get(comp, []))
+        pairs = sorted((abs(tn - to), i, j) for i, (tn, _) in enumerate(news) for j, (to, _) in enumerate(olds)
+                       if abs(tn - to) <= SLIDE * shape.spacing(comp))
         used_n, used_o = set(), set()
         for _, i, j in pairs:
             if i in used_n or j in used_o:
