@@ -1385,7 +1385,10 @@ def _path_ok(fr: "_Frame", m: Manipulation, target: tuple[int, float, float]) ->
         return False
     if (len(hits) != m.passes) if m.passes >= 0 else (len(hits) > 1):
         return False
-    after = int(math.ceil(hits[0][0])) if hits else len(pts)  # first sample past the crossing
+    # where along the samples the path crosses the target; a sample on the target itself (the
+    # cross point is one: a knot of the path, on the segment by construction) is neither before nor
+    # past it -- the chord to it ends on the target, which rounding counts as a hit or not
+    at = hits[0][0] if hits else float(len(pts))
     sides = []
     if m.tail != "E_l" and lo >= 0:
         sides.append(lo)
@@ -1400,12 +1403,18 @@ def _path_ok(fr: "_Frame", m: Manipulation, target: tuple[int, float, float]) ->
             continue
         chords = lay.chord_hits(origin, pts, skip, near=1e-6)
         for i, hs in enumerate(chords):
-            if i < after:
+            if abs(i - at) < ON_TARGET:
+                continue
+            if i < at:
                 if hs:
                     return False
             elif len(hs) != 1 or not on_target(*hs[0]):
                 return False
     return True
+
+
+#: a path sample this close to the crossing (in samples, 1 cm apart) counts as on the target
+ON_TARGET = 1e-6
 
 
 @dataclass

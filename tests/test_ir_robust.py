@@ -1,0 +1,48 @@
+"""The IR's outcome does not hang on rounding: a start layout moved by a nanometre gives the
+same result (compiled, or refused at the same step). Session 9 found two knife edges this way:
+a crossing on a vertex of the strand it lies on (restack matched per edge: the clove hitch
+compiled on one CPU and not another) and a path sample lying exactly on the segment it crosses
+(the cheap chord test counted the chord to it as a hit or not by rounding: the overhand was
+refused under a 1e-9 m jitter). ``benchmarks/bench_ir_robust.py`` runs this for every recipe."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from knotlang.ir import lower as lowering
+from knotlang.recipe import check_text
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _outcome(name: str, monkeypatch, seed: int | None, noise: float = 1e-9) -> str:
+    path = ROOT / "recipes" / f"{name}.knot"
+    text = path.read_text(encoding="utf-8")
+    (checked,) = check_text(text, path.name).recipes
+    if seed is not None:
+        rng = np.random.default_rng(seed)
+        straight = lowering.straight
+
+        def jittered(*a, **k):
+            shape = straight(*a, **k)
+            xy = tuple(p + rng.uniform(-noise, noise, p.shape) if kind == "rope" else p
+                       for p, kind in zip(shape.xy, shape.kinds))
+            return type(shape)(shape.names, shape.kinds, shape.lengths, shape.diameters, shape.base_z, xy, {})
+        monkeypatch.setattr(lowering, "straight", jittered)
+    try:
+        lowering.lower(checked, path.name, text, lowering.Options())
+        return "compiled"
+    except lowering.LoweringError as e:
+        return f"refused at line {e.diagnostics[0].line}"
+    finally:
+        monkeypatch.undo()
+
+
+@pytest.mark.parametrize("name", ["overhand", "figure-eight"])
+def test_a_nanometre_jitter_of_the_start_does_not_change_the_outcome(name, monkeypatch):
+    base = _outcome(name, monkeypatch, None)
+    assert base == "compiled"
+    assert [_outcome(name, monkeypatch, seed) for seed in (1, 2, 3)] == [base] * 3
