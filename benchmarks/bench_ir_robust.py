@@ -25,15 +25,15 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
 
 from knotlang.backends.base import get_backend  # noqa: E402
 from knotlang.ir import lower as lowering  # noqa: E402
 from knotlang.ir.serialize import dumps  # noqa: E402
 from knotlang.recipe import check_text  # noqa: E402
+from test_ir_robust import jittered  # noqa: E402  (the one jitter, shared with the test)
 
 _STRAIGHT = lowering.straight
 
@@ -42,18 +42,8 @@ def _outcome(path: Path, front: bool, noise: float, seed: int | None) -> tuple[s
     """(outcome, IR text or None, seconds) of lowering ``path``; ``seed``: jitter the start."""
     text = path.read_text(encoding="utf-8")
     (checked,) = check_text(text, path.name).recipes
-    if seed is None:
-        lowering.straight = _STRAIGHT
-    else:
-        rng = np.random.default_rng(seed)
-
-        def jittered(*a, **k):
-            shape = _STRAIGHT(*a, **k)
-            xy = tuple(p + rng.uniform(-noise, noise, p.shape) if kind == "rope" else p
-                       for p, kind in zip(shape.xy, shape.kinds))
-            return type(shape)(shape.names, shape.kinds, shape.lengths, shape.diameters, shape.base_z, xy,
-                               dict(shape.upper))
-        lowering.straight = jittered
+    if seed is not None:
+        lowering.straight = jittered(_STRAIGHT, noise, seed)
     opts = lowering.Options(front=get_backend("scara").front_skills) if front else lowering.Options()
     t = time.perf_counter()
     try:

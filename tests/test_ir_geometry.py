@@ -152,8 +152,8 @@ def test_a_crossing_slid_past_a_vertex_keeps_who_is_on_top(x0, dx, kind, moved_o
     # a rope lying across a strand that stays put (a rope or a rod, discretized every 5 mm) is
     # shifted along it by less than a vertex spacing; the crossing slides, often past one of the
     # strand's vertices, or starts on one (either edge may report it): it is the same crossing, so
-    # the order stays whatever the carry's level. (Matched per edge, it took the carry's level: a clove hitch's tuck flipped
-    # its rope over the rod on one CPU and not on another.)
+    # the order stays whatever the carry's level. (Matched per edge, it took the carry's level: a
+    # clove hitch's tuck flipped its rope over the rod on one CPU and not on another.)
     n = 41
     base = np.column_stack([np.linspace(-0.1, 0.1, n), np.zeros(n)])
     moved = np.column_stack([np.full(n, x0), np.linspace(-0.1, 0.1, n)])

@@ -7,6 +7,7 @@ refused under a 1e-9 m jitter). ``benchmarks/bench_ir_robust.py`` runs this for 
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -18,20 +19,24 @@ from knotlang.recipe import check_text
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def jittered(straight, noise: float, seed: int):
+    """``straight`` (the lowering's start-layout builder) with every rope point moved by a seeded
+    uniform jitter of at most ``noise`` (m); rigid objects stay put. The benchmark uses it too."""
+    rng = np.random.default_rng(seed)
+
+    def build(*a, **k):
+        shape = straight(*a, **k)
+        return replace(shape, xy=tuple(p + rng.uniform(-noise, noise, p.shape) if kind == "rope" else p
+                                       for p, kind in zip(shape.xy, shape.kinds)))
+    return build
+
+
 def _outcome(name: str, monkeypatch, seed: int | None, noise: float = 1e-9) -> str:
     path = ROOT / "recipes" / f"{name}.knot"
     text = path.read_text(encoding="utf-8")
     (checked,) = check_text(text, path.name).recipes
     if seed is not None:
-        rng = np.random.default_rng(seed)
-        straight = lowering.straight
-
-        def jittered(*a, **k):
-            shape = straight(*a, **k)
-            xy = tuple(p + rng.uniform(-noise, noise, p.shape) if kind == "rope" else p
-                       for p, kind in zip(shape.xy, shape.kinds))
-            return type(shape)(shape.names, shape.kinds, shape.lengths, shape.diameters, shape.base_z, xy, {})
-        monkeypatch.setattr(lowering, "straight", jittered)
+        monkeypatch.setattr(lowering, "straight", jittered(lowering.straight, noise, seed))
     try:
         lowering.lower(checked, path.name, text, lowering.Options())
         return "compiled"

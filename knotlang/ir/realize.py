@@ -264,7 +264,7 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
     # table, not raised over a crossing) may lie under the object's edge without touching it
     Z = np.concatenate([np.interp(np.arange(len(xy)) * lay.shape.spacing(c), s_all, p3[:, 2])
                         for c, (xy, (p3, s_all)) in enumerate(zip(lay.shape.xy, lay.polylines))])
-    rigid = np.array([lay.shape.kinds[c] != "rope" for c in C])
+    rigid = np.array([k != "rope" for k in lay.shape.kinds])[C]
     top, under = np.where(rigid, np.inf, Z + R), np.where(rigid, Z - R, -np.inf)
     sep = math.inf
     for lo in range(0, len(P), 200):

@@ -431,15 +431,14 @@ def restack(shape: RopeShape, c: int, new_xy: np.ndarray, level: str, grasp: int
     vertex spacings along it): it keeps its order. Matching is by arc length
     along the unmoved component, nearest first, not per edge: a crossing that
     slides past one of the unmoved strand's vertices (or one that lies on a
-    vertex, which either edge may report) is still the same crossing. ``found`` / ``found_new``: the
-    crossings before / after, when already known.
+    vertex, which either edge may report) is still the same crossing.
+    ``found`` / ``found_new``: the crossings before / after, when already known.
     """
     old = shape.xy[c]
     moved_v = np.any(new_xy != old, axis=1)
     moved_e = moved_v[:-1] | moved_v[1:]
     xy = list(shape.xy)
     xy[c] = new_xy
-    # before the move: crossings of each edge that stays put with component c (t on it, c on top?)
     # before the move: crossings of each unmoved component with component c, by arc length along
     # the unmoved one (and whether c was on top)
     before: dict[int, list[tuple[float, bool]]] = {}
