@@ -32,3 +32,32 @@ def test_leave_point_is_where_the_straight_leg_has_the_rope_it_took(n, seed, rea
     assert float(np.hypot(*(pt - old(sig)[0]))) < 1e-9
     if 0.0 < sig < ell:
         assert abs(sig - float(np.hypot(*(pt - grip)))) < 1e-9
+
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.6, 1.6), st.floats(0.2, 0.8), st.floats(0.005, 0.06), st.floats(0.0, 6.3),
+       st.booleans())
+def test_rope_a_drag_leaves_where_it_was_is_exactly_where_it_was(length, at, dist, heading, pinned):
+    """A bight lifted from the straight start layout and set down a few centimetres away: every
+    material point either moved by more than :data:`STILL` or lies bit for bit where it was. The
+    rope left on its old course is recomputed by interpolation along it, which rounds; whether a
+    point moved decides which crossings keep their order (restack), so it must not be a rounding
+    error (session 10: up to 629 points of the slipknot's first carry moved by less than 1e-12 m,
+    and a nanometre shift of the start changed which did)."""
+    from knotlang.ir.geometry import kpo_path
+    from knotlang.ir.rope_model import STILL, drag, straight
+
+    sh = straight(["r"], ["rope"], [length], [0.006])
+    X = sh.xy[0]
+    n = len(X)
+    k = int(at * (n - 1))
+    u = np.array([np.cos(heading), np.sin(heading)])
+    path = kpo_path(X[k], u, X[k] + 0.5 * dist * u, u, X[k] + dist * u)
+    pts, tans, _ = path.sample(sh.spacing(0) / 3)
+    try:
+        new = drag(sh, 0, k, pts, tans, [0, n - 1] if pinned else [0], None, hang=None if pinned else "E_r")
+    except RopeTaut:
+        return
+    moved = np.abs(new - X).max(axis=1)
+    assert np.all((moved == 0.0) | (moved > STILL))

@@ -1683,6 +1683,16 @@ def realize(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]
     raise NotRealizable(tally.reason(), tally.tried)
 
 
+#: two layouts whose rope points all lie this close (m) are one layout for the moves to come
+ALIKE = 0.001
+
+
+def alike(a: Layout, b: Layout) -> bool:
+    """Do two layouts put every rope point within :data:`ALIKE` of each other?"""
+    return all(p.shape == q.shape and float(np.abs(p - q).max(initial=0.0)) <= ALIKE
+               for p, q in zip(a.shape.xy, b.shape.xy))
+
+
 class PlanNotRealizable(Exception):
     """Step ``index`` (0-based) of a plan has no realization after backtracking."""
 
@@ -1733,15 +1743,18 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
             return []
         tally = Tally()
         found = False
+        tried: list[Layout] = []  # the layouts this step's alternatives left, each explored once
         try:
-            for n, r in enumerate(realizations(here, moves[i], steps[i], fixed, budget, tally, pool,
-                                               front[i], search)):
+            for r in realizations(here, moves[i], steps[i], fixed, budget, tally, pool, front[i], search):
                 found = True
+                if any(alike(r.after, t) for t in tried):
+                    continue  # another path to the same layout: nothing new to explore
+                tried.append(r.after)
                 left[0] -= 1
                 rest = go(i + 1, r.after)
                 if rest is not None:
                     return [r, *rest]
-                if n >= alternatives or left[0] <= 0 or pool[0] <= 0:
+                if len(tried) > alternatives or left[0] <= 0 or pool[0] <= 0:
                     break
         except NotRealizable as e:
             note(i, e.reason)

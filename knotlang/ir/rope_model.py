@@ -56,6 +56,9 @@ STRETCH = 0.002
 #: how far along a strand that stayed put (in its vertex spacings) its crossing with a moved
 #: strand may slide and still be the same crossing, keeping who is on top (:func:`restack`)
 SLIDE = 1.0
+#: a material point that :func:`drag` moves by less than this (m) did not move: it lay on the
+#: rope's old course, and the interpolation that put it there rounds
+STILL = 1e-9
 
 
 class RopeTaut(Exception):
@@ -387,6 +390,10 @@ def drag(shape: RopeShape, c: int, k: int, points: np.ndarray, tangents: np.ndar
         out[rigid] = grip + np.column_stack([ca * off[:, 0] - sa * off[:, 1], sa * off[:, 0] + ca * off[:, 1]])
     for p in pinned:
         out[p] = X[p]
+    # rope that lies where it was is recomputed along its old course: put it back exactly, so
+    # that what moved (restack) is not decided by rounding
+    still = np.all(np.abs(out - X) <= STILL, axis=1)
+    out[still] = X[still]
     return out
 
 
