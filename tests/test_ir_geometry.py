@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import random
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -247,3 +248,20 @@ def test_a_bight_of_a_loop_is_laid_across_the_loop_s_other_side():
 
     lo, hi = m.moving
     assert not (lo - FOLD_GAP <= m.target[1] <= hi + FOLD_GAP)
+
+
+@pytest.mark.xfail(strict=True, reason="a carry that draws rope through its last crossing leaves the rope it "
+                   "releases bunched along the old course (docs/ir.md, Determinism): the double overhand's "
+                   "K-data after step 3 is 0.935 m long for its 1 m rope")
+def test_the_k_data_rope_is_as_long_as_the_rope():
+    """Rope does not shrink: every step's K-data polyline on the table is the rope's length (to
+    within 1 %: the rises over crossings add a little, a leg pulled straight gives 0.2 %)."""
+    from knotlang.backends.compile import recipe_ir
+
+    doc, _ = recipe_ir(Path(__file__).resolve().parents[1] / "recipes" / "double-overhand.knot")
+    for st in doc.steps:
+        if st.kind != "move":
+            continue
+        (c,) = st.kdata_after.components
+        P = np.asarray(c.points, dtype=float)
+        assert float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()) >= 0.99 * c.length, st.index
