@@ -34,11 +34,10 @@ def test_leave_point_is_where_the_straight_leg_has_the_rope_it_took(n, seed, rea
         assert abs(sig - float(np.hypot(*(pt - grip)))) < 1e-9
 
 
-
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.6, 1.6), st.floats(0.2, 0.8), st.floats(0.005, 0.06), st.floats(0.0, 6.3),
        st.booleans())
-def test_rope_a_drag_leaves_where_it_was_is_exactly_where_it_was(length, at, dist, heading, pinned):
+def test_rope_a_drag_leaves_on_its_old_course_stays_exactly_there(length, at, dist, heading, pinned):
     """A bight lifted from the straight start layout and set down a few centimetres away: every
     material point either moved by more than :data:`STILL` or lies bit for bit where it was. The
     rope left on its old course is recomputed by interpolation along it, which rounds; whether a
