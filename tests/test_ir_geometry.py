@@ -250,9 +250,6 @@ def test_a_bight_of_a_loop_is_laid_across_the_loop_s_other_side():
     assert not (lo - FOLD_GAP <= m.target[1] <= hi + FOLD_GAP)
 
 
-@pytest.mark.xfail(strict=True, reason="a carry that draws rope through its last crossing leaves the rope it "
-                   "releases bunched along the old course (docs/ir.md, Determinism): the double overhand's "
-                   "K-data after step 3 is 0.935 m long for its 1 m rope")
 def test_the_k_data_rope_is_as_long_as_the_rope():
     """Rope does not shrink: every step's K-data polyline on the table is the rope's length (to
     within 1 %: the rises over crossings add a little, a leg pulled straight gives 0.2 %)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from knotlang.ir.lower import LoweringError, Options, lower
@@ -49,6 +50,15 @@ def test_recipe_compiles_or_refuses_a_step(path):
             kinds = ["rope" if c.kind == "rope" else "object" for c in checked.components]
             seen = project(polys, kinds, [c.name for c in checked.components])
             assert seen.text == st.state_after or seen == checked.steps[st.index - 1].after
+            # rope is laid out, not bunched: it keeps its length, but where the IR says a step left
+            # some piled (a later carry lays it out)
+            for comp, part in zip(st.kdata_after.components, checked.components):
+                if part.kind == "rope":
+                    laid = float(np.linalg.norm(np.diff(np.asarray(comp.points, dtype=float), axis=0), axis=1).sum())
+                    said = [n.split()[3] for n in doc.notes if n.startswith(f"step {st.index} draws ")
+                            and n.split()[7] == comp.name]
+                    short = float(said[0]) if said else 0.0
+                    assert laid >= 0.99 * comp.length - short, (st.index, laid, comp.length, short)
             assert st.path.clearance >= st.path.lift_height - 1e-9
             ol = st.object_level
             assert ol.direction in ("over", "under")

@@ -23,7 +23,7 @@ from . import schema as S
 from .geometry import LIFT_HEIGHT, kpo_cubic
 from .kdata import kdata, point_at
 from .layout import Layout
-from .realize import SEARCHES, TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
+from .realize import PILED, SEARCHES, TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
 from .rope_model import SPACING, straight
 
 NOT_REALIZABLE = "I100"
@@ -203,6 +203,12 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                      f"{DEFAULT_DIAMETER * 1000:g} mm")
     if recipe.tighten is not None:
         notes.append("tightening is not simulated: its K-data are those of the last move")
+    for i, r in enumerate(realized):
+        piled = r.manipulation.params.get("piled", 0.0)
+        if piled > PILED:
+            notes.append(f"step {i + 1} draws {piled:.3f} m more of {names[r.manipulation.component]} through "
+                         "the end's last crossing than its path lays out; the rope model leaves it piled on the "
+                         "end's old course (the K-data measure that much short) until a later carry lays it out")
     closure = recipe.closure.over if recipe.closure else None
     doc = S.Document(
         S.FORMAT, S.VERSION, S.Recipe(recipe.name, recipe.title, file, closure),

@@ -573,15 +573,27 @@ def _taut_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                                            moving=skip[1:] if base is not None else None)
 
 
-def _drawn_through(fr: "_Frame", c: int, end: str, k: int) -> tuple[object, int, float] | None:
+def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.ndarray | None = None
+                   ) -> tuple[object, int, float] | None:
     """The rope as it is when the carried end draws rope through its last crossing.
 
     Pulling an end slides the rope through the crossing it passed last: the segment
-    before that crossing is pulled straight (when its chord crosses no rope) and the
-    rope it gives up goes to the end's side. Returns the shape the carry starts from
-    (the released rope lies bunched along the terminal segment's old course, between
-    the crossing and the grasp vertex ``k``), the new pin just past the crossing, and
-    the length released; ``None`` when there is nothing to draw.
+    before that crossing gets shorter and the rope it gives up goes to the end's side.
+    Returns the shape the carry starts from (the released rope lies squeezed along the
+    terminal segment's old course, between the crossing and the grasp vertex ``k``, for
+    the drag to lay out), the new pin just past the crossing, and the length released;
+    ``None`` when there is nothing to draw.
+
+    Without ``path``: the segment pulled straight, from as near the crossing before as
+    stays clear of rope -- the most rope, for designing carries (and for the carries
+    designed to use it all up). With the carry's ``path`` and its ``cross`` point only the
+    rope that path pulls through is drawn: the crossing slides while the rope from it to the
+    gripper is taut (up to the cross point; past it the rope rests on the strand it crosses
+    and is laid along the path's last leg), and the drag lays all of it out. The segment
+    gives the rope up by being pulled in towards its chord (it bends nowhere sharply) or,
+    where that meets rope, by being pulled straight from where it bends least. ``None`` when
+    the path needs no rope drawn (the carry without drawing covers it) or neither way stays
+    clear of rope.
     """
     lay, shape = fr.lay, fr.shape
     L, h, n = shape.lengths[c], shape.spacing(c), len(shape.xy[c])
@@ -596,42 +608,123 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int) -> tuple[object, int,
     s_a = vs[-2] if len(vs) >= 2 else (0.0 if (c, other) in fr.fixed else None)
     if s_a is None:
         return None
+    X = shape.xy[c]
+    index = np.arange(n, dtype=float)
+    s_of = (n - 1 - index) * h if rev else index * h  # each vertex's arc length, from the far end
 
-    def pt(s: float) -> np.ndarray:
-        return shape.point(c, L - s if rev else s)
+    def pts(s: np.ndarray | float) -> np.ndarray:
+        x = np.atleast_1d(np.asarray(s, dtype=float)) / h
+        x = (n - 1) - x if rev else x
+        return np.column_stack([np.interp(x, index, X[:, 0]), np.interp(x, index, X[:, 1])])
 
     d = 0.012
+    s_0, s_1 = s_a + d, s_x - d  # the segment's rope that can move, clear of both crossings
     s_g = (n - 1 - k) * h if rev else k * h
-    x_pt = pt(s_x - d)
-    lo, hi = (L - s_x, L - s_a) if rev else (s_a, s_x)
-    for q in (0.0, 0.25, 0.5, 0.7):  # straighten as much of the segment as stays clear of rope
-        s_q = s_a + d + q * (s_x - s_a - 2 * d)
-        a_pt = pt(s_q)
-        chord = float(np.hypot(*(x_pt - a_pt)))
-        released = (s_x - d - s_q) - chord
-        if released < 0.02 or chord < 1e-6 or s_g <= s_x + 0.02:
-            continue
-        if not lay.chord_hits(a_pt, x_pt[None], (c, lo, hi), near=1e-6)[0]:
-            break
-    else:
+    if s_1 - s_0 < 0.02 or s_g <= s_x + 0.02:
         return None
-    s_a = s_q - d  # from here on the rope is drawn straight
-    xy = shape.xy[c].copy()
-    c_end = s_a + d + chord  # arc length where the straightened segment meets the old course
-    ratio = (s_g - (s_x - d)) / (s_g - c_end)
-    for i in range(n):
-        j = n - 1 - i if rev else i
-        s = j * h
-        if s <= s_a + d or s >= s_g:
-            continue
-        if s <= c_end:
-            xy[i] = a_pt + (s - s_a - d) / chord * (x_pt - a_pt)
-        else:
-            xy[i] = pt((s_x - d) + (s - c_end) * ratio)
-    s_cross = c_end + d / ratio  # where the crossing now lies along the rope
-    pin = int(math.floor(s_cross / h)) + 1
-    pin = n - 1 - pin if rev else pin
-    return shape.with_xy(c, xy, shape.upper), pin, released
+    x_pt = pts(s_1)[0]
+    lo, hi = (L - s_x, L - s_a) if rev else (s_a, s_x)
+
+    def clear(course: np.ndarray) -> bool:
+        return not lay.hits(course, (c, lo, hi))
+
+    def straight(s_q: float) -> np.ndarray:
+        """The segment's old course up to ``s_q``, then straight to the crossing."""
+        m = max(2, int(math.ceil((s_q - s_0) / h)) + 1)
+        return np.vstack([pts(np.linspace(s_0, s_q, m)), x_pt[None]])
+
+    old = pts(np.linspace(s_0, s_1, max(8, int(math.ceil((s_1 - s_0) / h)) + 1)))
+    line = old[0] + np.outer(np.linspace(0.0, 1.0, len(old)), old[-1] - old[0])
+
+    def pulled_in(lam: float) -> np.ndarray:
+        """The segment's old course moved a fraction ``lam`` of the way to its chord."""
+        return (1.0 - lam) * old + lam * line
+
+    def length(course: np.ndarray) -> float:
+        return float(np.hypot(*np.diff(course, axis=0).T).sum())
+
+    def draw(course: np.ndarray) -> tuple[object, int, float]:
+        """Lay the segment's rope along ``course`` (from ``s_0`` to the crossing)."""
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(course, axis=0).T))])
+        c_end = s_0 + float(arc[-1])  # arc length where the course meets the old one again
+        s_cross = c_end + d  # where the crossing now lies along the rope
+        ratio = (s_g - s_x) / (s_g - s_cross)  # the rope past it is squeezed until the carry
+        xy = X.copy()
+        on_course = (s_of > s_0) & (s_of <= c_end)
+        on_near = (s_of > c_end) & (s_of <= s_cross)
+        on_old = (s_of > s_cross) & (s_of < s_g)
+        u = s_of[on_course] - s_0
+        xy[on_course] = np.column_stack([np.interp(u, arc, course[:, 0]), np.interp(u, arc, course[:, 1])])
+        xy[on_near] = pts(s_1 + (s_of[on_near] - c_end))
+        xy[on_old] = pts(s_x + (s_of[on_old] - s_cross) * ratio)
+        pin = int(math.floor(s_cross / h)) + 1
+        pin = n - 1 - pin if rev else pin
+        return shape.with_xy(c, xy, shape.upper), pin, (s_1 - s_0) - float(arc[-1])
+
+    most, s_most = None, s_0
+    for q in (0.0, 0.25, 0.5, 0.7):  # straighten as much of the segment as stays clear of rope
+        s_most = s_0 + q * (s_1 - s_0)
+        course = straight(s_most)
+        if (s_1 - s_0) - length(course) >= 0.02 and clear(course):
+            most = course
+            break
+    if most is None:
+        return None
+    if path is None:
+        return draw(most)
+    trail = path.sample(h / 3.0)[0]  # as the drag samples it
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(trail, axis=0).T))])
+    total = float(arc[-1])
+    at = int(np.argmin(np.hypot(trail[:, 0] - cross[0], trail[:, 1] - cross[1])))  # the cross point
+
+    def spare(course: np.ndarray, laid: bool = False) -> float:
+        """Rope between the pin and the grasp beyond what the carry takes (negative: the
+        gripper cannot get there, or the rope would not lie across the target at the cross
+        point) or, ``laid``, beyond the chord to the grasp and the whole trail (positive:
+        some is left bunched). Until the cross point the rope is taut from the pin, so it
+        takes the gripper's farthest distance from there; past it the rope rests on the
+        strand it crosses and is laid along the path's last leg."""
+        base, pin, _ = draw(course)
+        A, ell = base.xy[c][pin], abs(k - pin) * h
+        if laid:
+            return _unlaid(base, c, k, pin, total)
+        far = float(np.hypot(trail[:at + 1, 0] - A[0], trail[:at + 1, 1] - A[1]).max())
+        return ell - max(far, float(np.hypot(*(trail[at] - A))) + total - float(arc[at]))
+
+    def boundary(family: Callable[[float], np.ndarray], a: float, b: float, laid: bool = False) -> float:
+        """Where between parameters ``a`` (the test fails) and ``b`` (it holds) the carry
+        starts reaching (or, ``laid``, leaving rope bunched); the side where it holds."""
+        for _ in range(30):
+            mid = 0.5 * (a + b)
+            sp = spare(family(mid), laid)
+            a, b = (a, mid) if (sp <= 0.0 if laid else sp >= 0.0) else (mid, b)
+        return b
+
+    if spare(most) < 0.0:
+        return draw(most)  # all there is to draw does not reach: the drag will tell
+    if spare(old) >= 0.0:
+        return None  # the carry needs no rope drawn
+    if spare(pulled_in(1.0)) >= 0.0:  # pulled in just enough: no sharp bend anywhere
+        course = pulled_in(boundary(pulled_in, 0.0, 1.0))
+        if clear(course):
+            return draw(course)
+    # else pulled straight: anything from what the carry takes to laid along the whole trail
+    # leaves none bunched; the rope leaves its old course where that bends least towards the
+    # crossing (a sharp bend there would be pulled out: the rope is taut)
+    s_hi = boundary(straight, s_1 - 1e-6, s_most)
+    s_lo = s_most if spare(most, True) <= 0.0 else boundary(straight, s_most, s_hi, laid=True)
+
+    def bend(s: float) -> float:
+        a_pt = pts(s)[0]
+        t_old, t_ch = a_pt - pts(s - h)[0], x_pt - a_pt
+        cos = t_old @ t_ch / max(1e-12, float(np.hypot(*t_old) * np.hypot(*t_ch)))
+        return float(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+    for s in sorted(np.linspace(s_lo, s_hi, 9), key=lambda s: bend(float(s))):
+        course = straight(float(s))
+        if clear(course):
+            return draw(course)
+    return None
 
 
 def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
@@ -750,13 +843,46 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                     for start, via in routes:
                         path = kpo_path(gpt, start, P, u, dest, via=via)
                         held = own or hq < 0
-                        yield Manipulation("end", c, k, (hold,) if held else (),
-                                           tuple(a for a in anchors if not held), end,
-                                           "over" if over else "under", path, P, u, dest, (xc, s_x),
-                                           {"tail": tail, "position": f, "argument": ang, "depth": d,
-                                            "drawn": depth == 0, "waypoints": len(via), "hold": hq},
-                                           own=own, base=base,
-                                           moving=skip[1:] if base is not None else None)
+                        for b_, a_, piled in _draws(fr, c, end, k, path, P, base, anchors):
+                            yield Manipulation("end", c, k, (hold,) if held else (),
+                                               tuple(a for a in a_ if not held), end,
+                                               "over" if over else "under", path, P, u, dest, (xc, s_x),
+                                               {"tail": tail, "position": f, "argument": ang, "depth": d,
+                                                "drawn": depth == 0, "waypoints": len(via), "hold": hq,
+                                                "piled": piled},
+                                               own=own, base=b_,
+                                               moving=skip[1:] if b_ is not None else None)
+
+
+def _draws(fr: "_Frame", c: int, end: str, k: int, path, cross: np.ndarray, most, anchors: list[int]
+           ) -> Iterator[tuple[object, list[int], float]]:
+    """The starts of one carry: ``(shape, anchors, rope left piled)``. Without drawing
+    (``most`` is ``None``): the layout as it is. Drawing rope through the end's last
+    crossing: first only what the path pulls through (:func:`_drawn_through`), then, when
+    that is more, all the segment gives up (``most``, pin ``anchors[0]``). The path lays out
+    only part of that; the rest stays piled on the end's old course (the ``piled`` metres,
+    reported in the IR) until a later carry lays it out."""
+    if most is None:
+        yield None, anchors, 0.0
+        return
+    fit = _drawn_through(fr, c, end, k, path, cross)
+    if fit is not None:
+        yield fit[0], [fit[1]], 0.0
+    trail = path.sample(fr.h(c) / 3.0)[0]
+    piled = _unlaid(most, c, k, anchors[0], float(np.hypot(*np.diff(trail, axis=0).T).sum()))
+    if fit is None or piled > PILED:
+        yield most, anchors, round(max(0.0, piled), 4)
+
+
+def _unlaid(shape, c: int, k: int, pin: int, trail: float) -> float:
+    """Rope between ``pin`` and the grasp ``k`` beyond the chord from the pin to the grasp and
+    a ``trail`` that long: what a carry along it leaves piled (negative: none)."""
+    A = shape.xy[c][pin]
+    return abs(k - pin) * shape.spacing(c) - float(np.hypot(*(shape.xy[c][k] - A))) - trail
+
+
+#: rope (m) a carry may leave piled before its alternative that piles it counts as another start
+PILED = 0.01
 
 
 def _bight_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
@@ -1552,7 +1678,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             tally.tip_gap = _tip_gap(lay, move)
     fr = _Frame(lay, fixed, search)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
-    batch: list[tuple[float, int, Manipulation, Layout]] = []
+    batch: list[tuple[tuple[bool, float], int, Manipulation, Layout]] = []
     for m in _guarded(family(fr, move, step)):
         if (tally.tried >= budget or (pool is not None and pool[0] <= 0) or tally.seen >= GENERATED
                 or tally.rear >= GENERATED):
@@ -1584,7 +1710,8 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         if not q.acceptable(diameter):
             tally.crowded += 1
             continue
-        batch.append((-q.score(), tally.tried, m, after))
+        # a carry that leaves rope piled comes after those that lay it all out
+        batch.append(((m.params.get("piled", 0.0) > PILED, -q.score()), tally.tried, m, after))
         if len(batch) >= CHOICES:
             for _, n, mm, aa in sorted(batch, key=lambda t: (t[0], t[1])):
                 yield Realized(mm, lay, aa, n)

@@ -46,7 +46,7 @@ class Learned:
 
     demo: Demo
     diameter: float
-    length: float  # the rope's length (median over the frames)
+    length: float  # the rope's length (median over a held state's frames, the longest)
     min_frames: int
     held: list[Held]
     start: State
@@ -98,7 +98,10 @@ def learn(demo: Demo, *, min_frames: int = DEFAULT_MIN_FRAMES, diameter: float |
         new = learned_steps(expl, state, labels, obs[prev.last], after, diameter, (prev.last, cur.first))
         steps += new
         state = new[-1].move.result
-    length = float(np.median([o.length for o in obs]))
+    # the rope's length: smoothing the tracker's noise cuts the corners of a tight knot (the
+    # double overhand's last frames measure 3.5 % short), so it is read where the rope lies
+    # least curled: the held state whose frames measure longest (their median)
+    length = max(float(np.median([o.length for o in obs[hd.first:hd.last + 1]])) for hd in held)
     learned = Learned(demo, diameter, length, min_frames, held, start, steps, obs,
                       sum(o.dropped for o in obs), _fixed_ends(obs, steps, diameter))
     from .writer import recipe_text, verify
