@@ -3,7 +3,12 @@ same result (compiled, or refused at the same step). Session 9 found two knife e
 a crossing on a vertex of the strand it lies on (restack matched per edge: the clove hitch
 compiled on one CPU and not another) and a path sample lying exactly on the segment it crosses
 (the cheap chord test counted the chord to it as a hit or not by rounding: the overhand was
-refused under a 1e-9 m jitter). ``benchmarks/bench_ir_robust.py`` runs this for every recipe."""
+refused under a 1e-9 m jitter). Session 10 found a third: on the straight start layout a grasp
+point lies exactly as far from the pin behind it as the rope between them, and the cheap reach
+test refused the slipknot's first carry (one jittered start in three) when rounding put it
+2e-10 m farther. Admitting those carries everywhere sent the double overhand's search down a
+dead end (a loop too small for the second pass) until alternatives that leave the same rope
+between crossings counted as one. ``benchmarks/bench_ir_robust.py`` runs this for every recipe."""
 
 from __future__ import annotations
 
@@ -46,7 +51,7 @@ def _outcome(name: str, monkeypatch, seed: int | None, noise: float = 1e-9) -> s
         monkeypatch.undo()
 
 
-@pytest.mark.parametrize("name", ["overhand", "figure-eight"])
+@pytest.mark.parametrize("name", ["overhand", "figure-eight", "slipknot", "double-overhand"])
 def test_a_nanometre_jitter_of_the_start_does_not_change_the_outcome(name, monkeypatch):
     base = _outcome(name, monkeypatch, None)
     assert base == "compiled"

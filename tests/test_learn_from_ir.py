@@ -24,8 +24,8 @@ sys.path.insert(0, str(ROOT / "tools"))
 import make_demo  # noqa: E402
 
 D = 0.006
-#: the learned recipes whose IR the geometry realizes today (a regression guard: only grows; the
-#: double overhand's is a strict xfail below since session 11)
+#: the learned recipes whose IR the geometry realizes today (a regression guard: only grows)
+ROUND_TRIP = ("figure-eight", "double-overhand")
 
 
 @lru_cache(maxsize=None)
@@ -57,14 +57,7 @@ def test_learner_recovers_states_clamp_and_the_ir_s_parameters(knot):
             assert abs(p["argument"] - min(ol.argument, 360.0 - ol.argument)) <= 12.0
 
 
-@pytest.mark.parametrize("knot", [
-    "figure-eight",
-    pytest.param("double-overhand", marks=pytest.mark.xfail(strict=True, reason=(
-        "since carries draw only the rope their path takes (session 11), the replay's fourth step "
-        "is done without drawing (its learned `length 0.037` fits a plain carry), which leaves the "
-        "fifth step's end too little rope for its learned `length 0.168`: refused at step 5, "
-        "16 mm past the knot. The IR's own fourth step drew rope through its last crossing."))),
-])
+@pytest.mark.parametrize("knot", ROUND_TRIP)
 def test_learned_recipe_compiles_and_replays_its_demonstration(knot):
     demo, got, _ = _learned(knot)
     text = got.text

@@ -1523,7 +1523,9 @@ def _path_ok(fr: "_Frame", m: Manipulation, target: tuple[int, float, float]) ->
     for pin in sides:
         origin = src.xy[c][pin]
         reach = abs(m.grasp - pin) * h
-        if float(np.hypot(*(pts - origin).T).max()) > reach:
+        # (not the first sample: the grasp point, which the rope reaches by definition -- on a
+        # straight rope exactly, so rounding would decide)
+        if float(np.hypot(*(pts[1:] - origin).T).max(initial=0.0)) > reach:
             return False
         if m.family != "end" or m.passes != 1 or m.own or m.taut:  # slack decides: the drag will tell
             continue
@@ -1621,6 +1623,17 @@ def loop_place(before: Layout, after: Layout, move: Move) -> tuple[float, float]
     return min(1.0, max(0.0, at)), (hi - lo) / after.shape.lengths[span.component]
 
 
+def loop_misfit(before: Layout, after: Layout, move: Move, step) -> float:
+    """How far a kink's rope is from the step's ``size`` (in its tolerance; 0 when the step does
+    not ask one): a loop asked for by size is kept nearest first, before the roomiest."""
+    if step is None or move.op != "CO_I" or step.size is None:
+        return 0.0
+    got = loop_place(before, after, move)
+    if got is None:
+        return math.inf
+    return abs(got[1] - step.size) / max(SIZE_TOLERANCE * step.size, 0.03)
+
+
 def loop_as_asked(before: Layout, after: Layout, move: Move, step) -> bool:
     """Does a realized kink honour the step's ``at`` and ``size`` (within the tolerances)?"""
     if step is None or move.op != "CO_I" or (step.at is None and step.size is None):
@@ -1678,7 +1691,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             tally.tip_gap = _tip_gap(lay, move)
     fr = _Frame(lay, fixed, search)
     diameter = max((d for d, k in zip(lay.shape.diameters, lay.shape.kinds) if k == "rope"), default=0.006)
-    batch: list[tuple[tuple[bool, float], int, Manipulation, Layout]] = []
+    batch: list[tuple[tuple[bool, float, float], int, Manipulation, Layout]] = []
     for m in _guarded(family(fr, move, step)):
         if (tally.tried >= budget or (pool is not None and pool[0] <= 0) or tally.seen >= GENERATED
                 or tally.rear >= GENERATED):
@@ -1710,8 +1723,10 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         if not q.acceptable(diameter):
             tally.crowded += 1
             continue
-        # a carry that leaves rope piled comes after those that lay it all out
-        batch.append(((m.params.get("piled", 0.0) > PILED, -q.score()), tally.tried, m, after))
+        # a carry that leaves rope piled comes after those that lay it all out; a loop asked for by
+        # size is kept nearest it first
+        batch.append(((m.params.get("piled", 0.0) > PILED, loop_misfit(lay, after, move, step), -q.score()),
+                      tally.tried, m, after))
         if len(batch) >= CHOICES:
             for _, n, mm, aa in sorted(batch, key=lambda t: (t[0], t[1])):
                 yield Realized(mm, lay, aa, n)
@@ -1810,14 +1825,15 @@ def realize(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int, str]
     raise NotRealizable(tally.reason(), tally.tried)
 
 
-#: two layouts whose rope points all lie this close (m) are one layout for the moves to come
-ALIKE = 0.001
+#: two layouts of one state whose crossings all lie this close along the rope (m) leave the moves
+#: to come the same rope between crossings: alternatives for backtracking must differ by more
+ALIKE = 0.01
 
 
 def alike(a: Layout, b: Layout) -> bool:
-    """Do two layouts put every rope point within :data:`ALIKE` of each other?"""
-    return all(p.shape == q.shape and float(np.abs(p - q).max(initial=0.0)) <= ALIKE
-               for p, q in zip(a.shape.xy, b.shape.xy))
+    """Do two layouts of one state put every crossing within :data:`ALIKE` of each other along the rope?"""
+    return all(len(p) == len(q) and all(abs(x - y) <= ALIKE for x, y in zip(p, q))
+               for p, q in zip(a.visit_s, b.visit_s))
 
 
 class PlanNotRealizable(Exception):
@@ -1870,12 +1886,12 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
             return []
         tally = Tally()
         found = False
-        tried: list[Layout] = []  # the layouts this step's alternatives left, each explored once
+        tried: list[Layout] = []  # the layouts this step's alternatives left, none alike
         try:
             for r in realizations(here, moves[i], steps[i], fixed, budget, tally, pool, front[i], search):
                 found = True
                 if any(alike(r.after, t) for t in tried):
-                    continue  # another path to the same layout: nothing new to explore
+                    continue  # the same rope between crossings as one explored: nothing new below it
                 tried.append(r.after)
                 left[0] -= 1
                 rest = go(i + 1, r.after)

@@ -83,13 +83,16 @@ class Observation:
 
         return np.array([np.interp(s, self.arc, self.points[:, c]) for c in range(3)])
 
-    def direction(self, s: float, half: float) -> "np.ndarray":
+    def direction(self, s: float, half: float, side: int = 0) -> "np.ndarray":
         """Unit (x, y) direction of the rope at ``s`` from ``E_l`` to ``E_r``: the chord
-        over ``s +- half`` (a chord averages out the tracker's noise)."""
+        over ``s +- half`` (a chord averages out the tracker's noise), or, ``side`` +1 / -1,
+        the chord of that length just after / before ``s`` (the rope may turn at ``s``: an
+        end laid across a strand bends over it)."""
         import numpy as np
 
-        a = self.at(max(0.0, s - half))[:2]
-        b = self.at(min(self.length, s + half))[:2]
+        lo, hi = (s - half, s + half) if side == 0 else (s, s + 2 * half) if side > 0 else (s - 2 * half, s)
+        a = self.at(max(0.0, lo))[:2]
+        b = self.at(min(self.length, hi))[:2]
         v = b - a
         n = float(np.hypot(*v))
         return v / n if n > 0 else v

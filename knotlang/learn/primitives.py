@@ -242,12 +242,17 @@ def _fraction(x: float | None, a: float | None, b: float | None) -> float | None
     return min(1.0 - EDGE, max(EDGE, (x - a) / (b - a)))
 
 
-def measure(move: Move, final: State, frames: Sequence[Observation], diameter: float) -> dict:
+def measure(move: Move, final: State, frames: Sequence[Observation], diameter: float,
+            before: Observation | None = None) -> dict:
     """KPO's object-level parameters of ``move`` from the frames showing ``final``
-    (the state at the end of the explanation the move belongs to)."""
+    (the state at the end of the explanation the move belongs to). ``before``: a frame
+    showing ``move.source``; a Cross move's position is then read on the crossed segment as
+    it lay there (as the compiler reads `at`): carrying an end may draw rope through the
+    crossing that bounds it."""
     if len(move.source.word) != 1:
         return {}
-    per_frame = [_measure_one(move, _Geometry(o, final), diameter) for o in frames]
+    was = _Geometry(before, move.source) if before is not None else None
+    per_frame = [_measure_one(move, _Geometry(o, final), diameter, was) for o in frames]
     keys = per_frame[0].keys() if per_frame else ()
     out: dict = {}
     for k in keys:
@@ -267,7 +272,7 @@ def measure(move: Move, final: State, frames: Sequence[Observation], diameter: f
 ANGLE_SPAN = 1.0
 
 
-def _measure_one(move: Move, geo: _Geometry, d: float) -> dict:
+def _measure_one(move: Move, geo: _Geometry, d: float, was: _Geometry | None = None) -> dict:
     import numpy as np
 
     src, raw = move.source, move.raw
@@ -278,12 +283,17 @@ def _measure_one(move: Move, geo: _Geometry, d: float) -> dict:
         over = bool(raw.over)
         g = raw.segments[0]
         s_end, s_x = geo.s(lab, over), geo.s(lab, not over)
-        a, b = geo.bounds(src, g)
+        a, b = (was or geo).bounds(src, g)
+        if a is None or b is None:
+            a, b = geo.bounds(src, g)
         out: dict = {"terminal": end, "segment": seg_name(g), "direction": "over" if over else "under",
                      "position": _fraction(s_x, a, b), "argument": None, "length": None}
         if s_end is not None and s_x is not None:
             v = geo.obs.direction(s_x, ANGLE_SPAN * d)
-            u = geo.obs.direction(s_end, ANGLE_SPAN * d) * (1.0 if end == "E_r" else -1.0)
+            # the end's direction of travel past the crossing (the IR's argument: the path's heading
+            # at the cross point, along which the rope is laid beyond it)
+            ahead = 1 if end == "E_r" else -1
+            u = geo.obs.direction(s_end, ANGLE_SPAN * d, ahead) * float(ahead)
             out["argument"] = math.degrees(math.acos(float(np.clip(v @ u, -1.0, 1.0))))
             L = geo.obs.length
             out["length"] = (L - s_end) / L if end == "E_r" else s_end / L
@@ -345,7 +355,7 @@ def learned_steps(expl: Explanation, start: State, labels: Labels, before: Obser
     final = moves[-1].result if moves else start
     out = []
     for k, m in enumerate(moves):
-        params = measure(m, final, after, diameter)
+        params = measure(m, final, after, diameter, before if k == 0 else None)
         out.append(LearnedStep(m, with_parameters(m, params), params, frames[0], frames[1], (k + 1, len(moves))))
     return out
 
