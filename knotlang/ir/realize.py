@@ -37,7 +37,7 @@ from ..topology import Move
 from ..topology.word import sign as code_sign
 from .geometry import Path, Piece, g2_quintic, kpo_path, unit
 from .layout import Layout
-from .rope_model import RopeTaut, crossings, drag, restack
+from .rope_model import RopeTaut, _arc, _at, crossings, drag, restack
 
 #: strands that do not cross keep their centres this many (mean) diameters apart: they
 #: may touch, never overlap
@@ -645,7 +645,7 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.
 
     def draw(course: np.ndarray) -> tuple[object, int, float]:
         """Lay the segment's rope along ``course`` (from ``s_0`` to the crossing)."""
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(course, axis=0).T))])
+        arc = _arc(course)
         c_end = s_0 + float(arc[-1])  # arc length where the course meets the old one again
         s_cross = c_end + d  # where the crossing now lies along the rope
         ratio = (s_g - s_x) / (s_g - s_cross)  # the rope past it is squeezed until the carry
@@ -653,8 +653,7 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.
         on_course = (s_of > s_0) & (s_of <= c_end)
         on_near = (s_of > c_end) & (s_of <= s_cross)
         on_old = (s_of > s_cross) & (s_of < s_g)
-        u = s_of[on_course] - s_0
-        xy[on_course] = np.column_stack([np.interp(u, arc, course[:, 0]), np.interp(u, arc, course[:, 1])])
+        xy[on_course] = _at(course, arc, s_of[on_course] - s_0)
         xy[on_near] = pts(s_1 + (s_of[on_near] - c_end))
         xy[on_old] = pts(s_x + (s_of[on_old] - s_cross) * ratio)
         pin = int(math.floor(s_cross / h)) + 1
@@ -673,7 +672,7 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.
     if path is None:
         return draw(most)
     trail = path.sample(h / 3.0)[0]  # as the drag samples it
-    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(trail, axis=0).T))])
+    arc = _arc(trail)
     total = float(arc[-1])
     at = int(np.argmin(np.hypot(trail[:, 0] - cross[0], trail[:, 1] - cross[1])))  # the cross point
 
@@ -685,9 +684,9 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.
         takes the gripper's farthest distance from there; past it the rope rests on the
         strand it crosses and is laid along the path's last leg."""
         base, pin, _ = draw(course)
-        A, ell = base.xy[c][pin], abs(k - pin) * h
         if laid:
             return _unlaid(base, c, k, pin, total)
+        A, ell = base.xy[c][pin], abs(k - pin) * h
         far = float(np.hypot(trail[:at + 1, 0] - A[0], trail[:at + 1, 1] - A[1]).max())
         return ell - max(far, float(np.hypot(*(trail[at] - A))) + total - float(arc[at]))
 
