@@ -39,8 +39,17 @@ def _loop(params: str, front: bool = False):
 @given(at=st.sampled_from([0.4, 0.5, 0.6]), size=st.sampled_from([0.2, 0.3, 0.45, 0.55]))
 def test_loop_lies_where_and_is_as_big_as_asked(at, size):
     ol = _loop(f"at {at} size {size}")
-    assert abs(ol.position - at) <= 0.1
+    assert abs(ol.position - at) <= 0.05
     assert abs(ol.length - size) <= max(0.25 * size, 0.03)
+
+
+@pytest.mark.parametrize("front", [False, True])
+@pytest.mark.parametrize("at", [0.3, 0.45, 0.6, 0.7])
+def test_loop_asked_only_where_is_centred_there(at, front):
+    """`at` alone: the kink's middle lands within 3 % of the segment of it (a swung kink's
+    middle lies past the point held, which the realizer allows for; it used to land 5-7 %
+    past `at`, and a learned recipe then laid its loop further along than its demonstration)."""
+    assert abs(_loop(f"at {at}", front=front).position - at) <= 0.03
 
 
 @pytest.mark.parametrize("size", [0.2, 0.45])

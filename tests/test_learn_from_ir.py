@@ -25,7 +25,7 @@ import make_demo  # noqa: E402
 
 D = 0.006
 #: the learned recipes whose IR the geometry realizes today (a regression guard: only grows)
-ROUND_TRIP = ("figure-eight", "double-overhand")
+ROUND_TRIP = ("overhand", "figure-eight", "double-overhand", "slipknot")
 
 
 @lru_cache(maxsize=None)

@@ -1143,13 +1143,19 @@ def _loop_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                                                  "depth": d}, passes=0, hang="E_l" if free == "E_r" else "E_r")
 
 
+#: a swung kink's middle (the language's ``at``) lies about this many grasp distances past the
+#: held point, towards the grasp (measured 0.40-0.52 on the shipped recipes' loops)
+MIDDLE_PAST_HELD = 0.45
+
+
 def _swing_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     """CO_I: hold the rope at the kink and swing the part beyond round the held point."""
     raw = move.raw
     g = raw.segments[0]
     c, s0, s1 = fr.interval(g)
     first_over = bool(raw.over)
-    if step is not None and step.at is not None:
+    aimed = step is not None and step.at is not None
+    if aimed:
         positions = (step.at, step.at - 0.1, step.at + 0.1)
     else:  # nearer a fixed end first: the free part keeps the rope the later steps work with
         lean = -1 if (c, "E_l") in fr.fixed else 1 if (c, "E_r") in fr.fixed else 0
@@ -1157,9 +1163,9 @@ def _swing_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
     for moved_side, level in (("next", "under" if first_over else "over"),
                               ("prev", "over" if first_over else "under")):
         for frac in positions:
-            sH = s0 + frac * (s1 - s0)
             for r in (0.08, 0.1, 0.06, 0.13):
                 sign_dir = 1 if moved_side == "next" else -1
+                sH = s0 + frac * (s1 - s0) - (sign_dir * MIDDLE_PAST_HELD * r if aimed else 0.0)
                 sG = sH + sign_dir * r
                 if not (s0 + 0.02 < sH < s1 - 0.02) or not (0 < sG < fr.shape.lengths[c]):
                     continue
@@ -1603,6 +1609,8 @@ class Tally:
 
 #: a loop's middle may lie this far (fraction of its segment) from the step's ``at``
 AT_TOLERANCE = 0.1
+#: a kink this close to its `at` is where it was asked: the roomier loop is then kept first
+AT_CLOSE = 0.03
 #: a loop's rope may differ from the step's ``size`` by this fraction of it (or 0.03 of the rope)
 SIZE_TOLERANCE = 0.25
 
@@ -1623,14 +1631,18 @@ def loop_place(before: Layout, after: Layout, move: Move) -> tuple[float, float]
 
 
 def loop_misfit(before: Layout, after: Layout, move: Move, step) -> float:
-    """How far a kink's rope is from the step's ``size`` (in its tolerance; 0 when the step does
-    not ask one): a loop asked for by size is kept nearest first, before the roomiest."""
-    if step is None or move.op != "CO_I" or step.size is None:
+    """How far a kink is from the step's ``at`` and ``size``, each in its tolerance (0 when the
+    step asks neither): a loop asked for by place or size is kept nearest first, before the
+    roomiest."""
+    if step is None or move.op != "CO_I" or (step.at is None and step.size is None):
         return 0.0
     got = loop_place(before, after, move)
     if got is None:
         return math.inf
-    return abs(got[1] - step.size) / max(SIZE_TOLERANCE * step.size, 0.03)
+    off = 0.0 if step.at is None else max(0.0, abs(got[0] - step.at) - AT_CLOSE) / AT_TOLERANCE
+    if step.size is not None:
+        off += abs(got[1] - step.size) / max(SIZE_TOLERANCE * step.size, 0.03)
+    return off
 
 
 def loop_as_asked(before: Layout, after: Layout, move: Move, step) -> bool:
