@@ -1144,7 +1144,8 @@ def _loop_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
 
 
 #: a swung kink's middle (the language's ``at``) lies about this many grasp distances past the
-#: held point, towards the grasp (measured 0.40-0.52 on the shipped recipes' loops)
+#: held point, towards the grasp (measured 0.40-0.52 on the overhand's swung loops, grasp 0.08 and
+#: 0.1 m from the held point; with it, loops asked `at` 0.3-0.7 land 0.009 past it)
 MIDDLE_PAST_HELD = 0.45
 
 
