@@ -71,6 +71,16 @@ def refuse(message: str, *, step: int | None = None, line: int = 1, column: int 
     return BackendRefusal([Diagnostic(code, msg, line, column, length=length, hint=hint)])
 
 
+def work_centre(points) -> tuple[float, float]:
+    """The middle of the box round the table points ``points`` (arrays, x and y first): where
+    a backend whose robot may be placed (``auto``) puts the work in the robot's reach."""
+    import numpy as np
+
+    xy = np.vstack([np.asarray(p, dtype=float).reshape(-1, np.shape(p)[-1])[:, :2] for p in points])
+    mid = 0.5 * (xy.min(axis=0) + xy.max(axis=0))
+    return float(mid[0]), float(mid[1])
+
+
 @dataclass(frozen=True)
 class LowerOptions:
     """Options of one compilation that a backend may honour."""

@@ -209,9 +209,25 @@ class DualArmBackend(Backend):
                              hint="the plan layer has a front action for such a step (knotc plan); "
                                   "the IR would have to realize its geometry")
 
+    def place(self, robot: RobotModel, tasks: Sequence["Task"]) -> RobotModel:
+        """The robot as placed for these tasks: with ``placement: auto`` both shoulders move
+        together on the table so the work's centre lies at ``work_centre`` from the point
+        between them (the program records the offset; the SCARA's ``base: auto`` likewise)."""
+        from .base import work_centre
+
+        kin = robot.kinematics
+        if kin.get("placement", [0.0, 0.0]) != "auto":
+            return robot
+        pts = [g.point for t in tasks for g in t.grips] + [pc for t in tasks for g in t.grips for pc in g.pieces]
+        cx, cy = work_centre(pts)
+        mx, my = (sum(float(kin["arms"][a]["base"]["xyz"][i]) for a in ("left", "right")) / 2 for i in (0, 1))
+        wc = kin.get("work_centre", [0.0, 0.25])
+        offset = [round(cx - mx - float(wc[0]), 6), round(cy - my - float(wc[1]), 6)]
+        return replace(robot, kinematics=dict(kin, placement=offset))
+
     def lower(self, ir: Any, robot: RobotModel, options: LowerOptions = LowerOptions()) -> "Program":
         self.check_approach(ir)
         tasks, meta = self.tasks_from_ir(ir)
         if not tasks:
             raise refuse("the recipe has no step that moves rope")
-        return self.program_from_tasks(tasks, robot, meta, options)
+        return self.program_from_tasks(tasks, self.place(robot, tasks), meta, options)

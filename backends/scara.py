@@ -100,13 +100,12 @@ class ScaraBackend(Backend):
     # -- lowering ---------------------------------------------------------
     def place(self, robot: RobotModel, carries: Sequence["Carry"]) -> tuple[float, float]:
         """The J1 axis in the table frame: given, or so the work's centre sits at ``work_centre``."""
-        import numpy as np
+        from .base import work_centre
 
         base = robot.kinematics.get("base", "auto")
         if base != "auto":
             return float(base[0]), float(base[1])
-        pts = np.vstack([pc[:, :2] for c in carries for pc in c.pieces])
-        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        centre = work_centre(pc for c in carries for pc in c.pieces)
         wc = robot.kinematics.get("work_centre", [0.0, 0.40])
         return float(centre[0] - wc[0]), float(centre[1] - wc[1])
 

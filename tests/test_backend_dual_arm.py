@@ -294,6 +294,8 @@ def _variant(old: str, new: str) -> str:
     ("  clearance: 0.010", "  clearance: -1", "clearance"),
     ("      home: [-66, 3, 37, -100, -99, 37, 38]", "      home: [-66, 3, 37, -100, -99, 37]", "home"),
     ("  - {name: right_j6,", "  - {name: right_j9,", "lacks right_j6"),
+    ("  placement: auto", "  placement: left", "placement"),
+    ("  work_centre: [0.0, 0.25]", "  work_centre: [0.0]", "work_centre"),
 ])
 def test_bad_robot_files_are_located_diagnostics(old, new, needle):
     text = _variant(old, new)
@@ -445,3 +447,61 @@ def test_output_does_not_depend_on_the_hash_seed(tmp_path):
         subprocess.run([sys.executable, "-c", script, str(src), str(out)], check=True, env=env)
         outs.append(out.read_bytes())
     assert outs[0] == outs[1] and len(outs[0]) > 1000
+
+
+# --------------------------------------------------------------------------
+# where the robot stands (kinematics.placement)
+# --------------------------------------------------------------------------
+
+def _overhand_at(at: float) -> str:
+    text = (RECIPES / "overhand.knot").read_text(encoding="utf-8")
+    assert "loop r at 0.5 sign" in text
+    return text.replace("loop r at 0.5 sign", f"loop r at {at} sign")
+
+
+def _front_ir(text: str):
+    from knotlang.ir.lower import Options, lower
+    from knotlang.recipe import check_text
+
+    rep = check_text(text, "o.knot")
+    return lower(rep.recipes[0], "o.knot", text, Options(front=BACKEND.front_skills))
+
+
+@pytest.mark.parametrize("at", [0.5, 0.54, 0.57])
+def test_the_robot_stands_where_the_knot_is_tied(at):
+    """`placement: auto` moves both shoulders so the work is centred between them: the overhand
+    compiles wherever along the rope its loop is made. Kept where the model file puts them
+    (`placement: [0, 0]`), the knot tied 3 cm further along leaves a grasp out of reach."""
+    ir = _front_ir(_overhand_at(at))
+    got = compile_ir(ir, BACKEND)
+    assert got.report.ok
+    dx, dy = got.program.robot["kinematics"]["placement"]
+    centre = [0.5 * (ROBOT.kinematics["arms"]["left"]["base"]["xyz"][i]
+                     + ROBOT.kinematics["arms"]["right"]["base"]["xyz"][i]) for i in (0, 1)]
+    pts = np.array([t.point[:2] for t in got.program.targets])
+    # every grasp lies within the arms' reach of the placed shoulders' midpoint
+    assert float(np.max(np.hypot(pts[:, 0] - centre[0] - dx, pts[:, 1] - centre[1] - dy))) < 0.45
+    if at == 0.54:
+        fixed = parse_robot(_variant("  placement: auto", "  placement: [0, 0]"), "fixed.yaml")
+        program = None
+        with pytest.raises(BackendRefusal) as err:
+            program = BACKEND.lower(ir, fixed)
+        assert program is None and err.value.diagnostics[0].code == "B011"
+
+
+def test_verify_keeps_the_placement_the_compiler_chose(tmp_path, capsys):
+    """`knotc verify --robot FILE` with a model that says `placement: auto` checks the program
+    where the compiler placed the robot (as for the SCARA's `base: auto`)."""
+    from knotlang.backends.compile import write_program
+    from knotlang.cli import main
+
+    got = compile_ir(_front_ir(_overhand_at(0.57)), BACKEND)
+    out = tmp_path / "o.json"
+    write_program(got.program, str(out))
+    model = tmp_path / "robot.yaml"
+    model.write_text(builtin_robot_text(BACKEND.robot_file), encoding="utf-8")
+    assert main(["verify", str(out), "--robot", str(model)]) == 0
+    capsys.readouterr()
+    # the same model standing elsewhere does not reach the program's grasp points
+    model.write_text(_variant("  placement: auto", "  placement: [0.3, 0]"), encoding="utf-8")
+    assert main(["verify", str(out), "--robot", str(model)]) == 1

@@ -179,9 +179,10 @@ class ArmPair:
         tool = transform(tool_spec.get("xyz", (0, 0, 0)),
                          rpy(*(math.radians(v) for v in tool_spec.get("rpy", (0, 0, 0)))))
         arms = {}
+        shift = placement_offset(robot)
         for name in ARMS:
             spec = kin["arms"][name]
-            base = transform(spec["base"]["xyz"],
+            base = transform(np.asarray(spec["base"]["xyz"], dtype=float) + [shift[0], shift[1], 0.0],
                              rpy(*(math.radians(v) for v in spec["base"].get("rpy", (0, 0, 0)))))
             joints = []
             for link in kin["chain"]:
@@ -217,6 +218,13 @@ def _vec(v: Any, n: int = 3) -> bool:
             and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v))
 
 
+def placement_offset(robot: RobotModel) -> tuple[float, float]:
+    """How far both shoulders are moved on the table from where the model puts them (m): the
+    resolved ``kinematics.placement`` (``auto`` is resolved by the backend, per program)."""
+    got = robot.kinematics.get("placement", [0.0, 0.0])
+    return (0.0, 0.0) if got == "auto" else (float(got[0]), float(got[1]))
+
+
 def check(robot: RobotModel) -> list[Diagnostic]:
     """Every problem of a dual-arm ``kinematics`` section, located on its YAML line."""
     kin = robot.kinematics
@@ -226,9 +234,15 @@ def check(robot: RobotModel) -> list[Diagnostic]:
         line, col = robot.mark("kinematics", *path)
         diags.append(Diagnostic(BAD_ROBOT, msg, line, col, hint=hint))
 
-    fields = ("chain", "tool", "posture_weights", "arms", "capsules", "clearance", "travel_height")
+    fields = ("chain", "tool", "posture_weights", "arms", "capsules", "clearance", "travel_height",
+              "placement", "work_centre")
     for key in sorted((k for k in kin if k not in fields), key=str):
         bad(f"unknown dual-arm kinematics field {key!r}", key, hint="fields: " + ", ".join(fields))
+    placement = kin.get("placement", [0.0, 0.0])
+    if placement != "auto" and not _vec(placement, 2):
+        bad(f"kinematics.placement must be auto or [dx, dy] (m), not {placement!r}", "placement")
+    if "work_centre" in kin and not _vec(kin["work_centre"], 2):
+        bad("kinematics.work_centre must be [x, y] (m)", "work_centre")
     chain = kin.get("chain")
     jnames: list[str] = []
     if not isinstance(chain, list) or not chain:

@@ -39,6 +39,12 @@ kinematics:
     - {from: j5, to: tool, radius: 0.030}
   clearance: 0.010        # the arms' capsules never come closer than this (m)
   travel_height: 0.12     # tool height for free moves between grasps (m above the table)
+  # where the robot stands: auto moves both shoulders together on the table (IR frame) so the
+  # work's centre (the box round every grip and carried path) lies at work_centre from the point
+  # between them, in the middle of both arms' reach; [dx, dy] (m) moves them by that instead,
+  # [0, 0] keeps them where arms.*.base puts them. The program records the offset used.
+  placement: auto
+  work_centre: [0.0, 0.25]   # m: x across, y away from the robot
 joints:
   - {name: left_j1, type: revolute, unit: deg, position: [-168.5, 168.5], velocity: 180, acceleration: 720, jerk: 7200}
   - {name: left_j2, type: revolute, unit: deg, position: [-143.5, 43.5], velocity: 180, acceleration: 720, jerk: 7200}

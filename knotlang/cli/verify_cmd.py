@@ -54,14 +54,16 @@ def cmd_verify(args) -> int:
         program = read_program("-.json" if path == "-" else path, text)
         backend = get_backend(program.backend)
         robot = backend.load_robot(args.robot) if args.robot else None
-        if robot is not None and "base" in program.robot.get("kinematics", {}):
-            # a placement the compiler resolved (base: auto) stays the file's
+        if robot is not None:
+            # a placement the compiler resolved (the SCARA's base, the dual-arm's placement:
+            # auto) stays the file's
             from dataclasses import replace
 
-            kin = dict(robot.kinematics)
-            if kin.get("base", "auto") == "auto":
-                kin["base"] = program.robot["kinematics"]["base"]
-                robot = replace(robot, kinematics=kin)
+            kin, placed = dict(robot.kinematics), program.robot.get("kinematics", {})
+            for key, default in (("base", "auto"), ("placement", None)):
+                if key in placed and kin.get(key, default) == "auto":
+                    kin[key] = placed[key]
+            robot = replace(robot, kinematics=kin)
         report = verify(program, backend, robot)
     except ProgramFileError as exc:
         return _fail(path, BAD_FILE, str(exc), args.json)
