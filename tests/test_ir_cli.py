@@ -166,3 +166,22 @@ def test_an_end_without_rope_enough_is_refused_saying_how_much_it_has(capsys, tm
                                              r"the segment it must cross lies ([\d.]+) m from there", head).groups())
     assert rope < gap + 0.06 and 0.0 < rope < 0.35
     assert "hint: the steps before used the end's rope up" in err and "`at`" in err
+
+
+def test_an_end_with_no_way_across_is_refused_saying_why_each_was_left_out(capsys, tmp_path):
+    """The end has rope enough, but every way across was left out before any carry was made:
+    the diagnostic counts why, most common first (here the step asks for 0.45 m past the
+    crossing, which lands the end past the loop it must be laid into)."""
+    src = tmp_path / "long.knot"
+    src.write_text((ROOT / "recipes" / "overhand.knot").read_text(encoding="utf-8")
+                   .replace("move r.E_r over A.over -> A as B", "move r.E_r over A.over -> A length 0.45 m as B"),
+                   encoding="utf-8")
+    out = tmp_path / "o.yaml"
+    code, _, err = run(capsys, "compile", str(src), "-o", str(out))
+    assert code == 1 and not out.exists()
+    head = err.splitlines()[0]
+    assert "error[I100]: step 2 (CO_IV)" in head and "the end has" not in head
+    why = head.split("no carry of the end was made: ", 1)[1]
+    counts = [int(m) for m in re.findall(r"(?:^|, )(\d+) ", why)]
+    assert counts and counts == sorted(counts, reverse=True)
+    assert "face beyond the strand too small" in why.split(", ")[0]

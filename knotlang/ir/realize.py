@@ -162,6 +162,11 @@ class _Frame:
         self.shape = layout.shape
         self.fixed = fixed
         self.reach, self.near, self.drawn_first = search
+        #: why carries of the end were left out before any was made (for the diagnostic)
+        self.dropped: dict[str, int] = {}
+
+    def drop(self, why: str) -> None:
+        self.dropped[why] = self.dropped.get(why, 0) + 1
 
     def h(self, c: int) -> float:
         return self.shape.spacing(c)
@@ -797,26 +802,33 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
             continue  # the segment to cross is the one drawn straight
         reach = abs(k - anchors[0]) * h if anchors else math.inf
         near = origin if fr.near == "anchor" and origin is not None else gpt
+        points = 0
         for f, s_x, side, f_there, P, v, dirs in _cross_points(fr, move, xc, x0, x1, fracs, angles, near):
+            points += 1
             n_in = side * _perp(v)  # from the target into the end's face
             if origin is not None and not own:
                 if float(np.hypot(*(P - origin))) > reach:
+                    fr.drop("far")
                     continue
                 if fr.lay.chord_hits(origin, (P + 0.004 * n_in)[None], skip, near=1e-6)[0]:
+                    fr.drop("hidden")
                     continue  # the anchor does not see the cross point
             routes: list | None = None
             for ang, u in dirs:
                 depths = (max(0.01, wanted - tail),) if wanted is not None else _depths(fr, P, u, tail, (xc, s_x))
                 good = []
+                stage = 0  # how far the best destination got: face, room, reach, the anchor's chord
                 for d in depths:
                     dest = P + d * u
                     if fr.lay.region_at(dest) != f_there:
                         continue
                     land = dest + np.outer(np.linspace(0.0, tail, 5), u)
                     if fr.lay.clearance(land).min() < 0.01:
+                        stage = max(stage, 1)
                         continue
                     if origin is not None:
                         if float(np.hypot(*(dest - origin))) > reach:
+                            stage = max(stage, 2)
                             continue
                         if own:
                             good.append((d, dest))
@@ -825,11 +837,13 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                             continue
                         hs = fr.lay.chord_hits(origin, dest[None], skip, near=1e-6)[0]
                         if len(hs) != 1 or hs[0][0] != xc or not (x0 <= hs[0][1] <= x1):
+                            stage = 3
                             continue
                     good.append((d, dest))
                     if len(good) == 2:
                         break
                 if not good:
+                    fr.drop(("landing_face", "landing_room", "landing_reach", "landing_chord")[stage])
                     continue
                 if routes is None:
                     routes = [(start, ()) for start in _starts(out_dir, P - gpt)]
@@ -851,6 +865,8 @@ def _end_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                                                 "piled": piled},
                                                own=own, base=b_,
                                                moving=skip[1:] if b_ is not None else None)
+        if not points:
+            fr.drop("no_cross_point")
 
 
 def _draws(fr: "_Frame", c: int, end: str, k: int, path, cross: np.ndarray, most, anchors: list[int]
@@ -1570,6 +1586,7 @@ class Tally:
     short_bight: tuple[float, float, float] | None = None  # CO_II, no bight generated: (rope of the
     # strand to carry between its anchors, how far the strand to cross lies from the farther anchor,
     # the least leg that reaches across), m
+    dropped: dict[str, int] | None = None  # CO_IV, no carry of the end generated: why (_Frame.dropped)
 
     def reason(self) -> str:
         rear = (f"; {self.rear} more would pass the carried rope under the rope it crosses, which a "
@@ -1599,6 +1616,9 @@ class Tally:
             short += (f"; a bight of the strand to carry has {rope:.2f} m of rope between its crossings or "
                       f"clamp, and the strand it must cross lies {far:.2f} m from the farther of them: each "
                       f"leg would need more than {need:.2f} m to lay the bight across it")
+        if self.dropped and self.short_end is None:
+            short += "; no carry of the end was made: " + ", ".join(
+                f"{n} {_DROPPED[k]}" for k, n in sorted(self.dropped.items(), key=lambda t: (-t[1], t[0])))
         counts = [", ".join(why)] if why else []
         if self.seen > self.tried:  # (the cheap tests of _path_ok, before any drag)
             counts.append(f"{self.seen - self.tried} more left out before dragging: the gripper's path would "
@@ -1607,6 +1627,20 @@ class Tally:
         return (f"no path realizes it: {self.tried} candidate path{'s' if self.tried != 1 else ''} tried"
                 + (f" ({'; '.join(counts)})" if counts else "") + rear + short)
 
+
+#: what :attr:`Tally.dropped` counts, as the diagnostic says it
+_DROPPED = {
+    "no_cross_point": "grasps found no point of the segment to cross with 12 mm of room, on the end's side",
+    "far": "cross points lie farther from the end's anchor (its last crossing or clamp) than the rope between",
+    "hidden": "cross points are hidden from the end's anchor by other rope (the rope pulled taut would cut "
+              "across it)",
+    "landing_face": "ways across find the face beyond the strand too small to put the end down in (it "
+                    "comes down past it, in another face)",
+    "landing_room": "ways across find no room beyond the strand to lay the end down 1 cm clear of rope",
+    "landing_reach": "ways across would put the end down farther from its anchor than the rope between",
+    "landing_chord": "ways across would pull the rope from its anchor taut across strands besides the one "
+                     "to cross",
+}
 
 #: a loop's middle may lie this far (fraction of its segment) from the step's ``at``
 AT_TOLERANCE = 0.1
@@ -1747,6 +1781,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         yield Realized(mm, lay, aa, n)
     if tally.seen == 0 and move.op == "CO_IV" and move.raw.end is not None and not tally.end_under:
         tally.short_end = _end_out_of_rope(lay, move)
+        tally.dropped = dict(fr.dropped) or None
     if tally.seen == 0 and move.op == "CO_II":
         tally.short_bight = _bight_out_of_rope(lay, move, fixed, front)
 
