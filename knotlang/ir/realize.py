@@ -578,8 +578,8 @@ def _taut_candidates(fr: _Frame, move: Move, step) -> Iterator[Manipulation]:
                                            moving=skip[1:] if base is not None else None)
 
 
-def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.ndarray | None = None
-                   ) -> tuple[object, int, float] | None:
+def _drawn_through(fr: "_Frame", c: int, end: str, k: int, trail: np.ndarray | None = None,
+                   cross: np.ndarray | None = None) -> tuple[object, int, float] | None:
     """The rope as it is when the carried end draws rope through its last crossing.
 
     Pulling an end slides the rope through the crossing it passed last: the segment
@@ -589,12 +589,13 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.
     the drag to lay out), the new pin just past the crossing, and the length released;
     ``None`` when there is nothing to draw.
 
-    Without ``path``: the segment pulled straight, from as near the crossing before as
+    Without ``trail``: the segment pulled straight, from as near the crossing before as
     stays clear of rope -- the most rope, for designing carries (and for the carries
-    designed to use it all up). With the carry's ``path`` and its ``cross`` point only the
-    rope that path pulls through is drawn: the crossing slides while the rope from it to the
-    gripper is taut (up to the cross point; past it the rope rests on the strand it crosses
-    and is laid along the path's last leg), and the drag lays all of it out. The segment
+    designed to use it all up). With the carry's ``trail`` (its path sampled as the drag
+    samples it) and its ``cross`` point only the rope that path pulls through is drawn: the
+    crossing slides while the rope from it to the gripper is taut (up to the cross point;
+    past it the rope rests on the strand it crosses and is laid along the path's last leg),
+    and the drag lays all of it out. The segment
     gives the rope up by being pulled in towards its chord (it bends nowhere sharply) or,
     where that meets rope, by being pulled straight from where it bends least. ``None`` when
     the path needs no rope drawn (the carry without drawing covers it) or neither way stays
@@ -674,9 +675,8 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, path=None, cross: np.
             break
     if most is None:
         return None
-    if path is None:
+    if trail is None:
         return draw(most)
-    trail = path.sample(h / 3.0)[0]  # as the drag samples it
     arc = _arc(trail)
     total = float(arc[-1])
     at = int(np.argmin(np.hypot(trail[:, 0] - cross[0], trail[:, 1] - cross[1])))  # the cross point
@@ -880,10 +880,10 @@ def _draws(fr: "_Frame", c: int, end: str, k: int, path, cross: np.ndarray, most
     if most is None:
         yield None, anchors, 0.0
         return
-    fit = _drawn_through(fr, c, end, k, path, cross)
+    trail = path.sample(fr.h(c) / 3.0)[0]  # as the drag samples it
+    fit = _drawn_through(fr, c, end, k, trail, cross)
     if fit is not None:
         yield fit[0], [fit[1]], 0.0
-    trail = path.sample(fr.h(c) / 3.0)[0]
     piled = _unlaid(most, c, k, anchors[0], float(np.hypot(*np.diff(trail, axis=0).T).sum()))
     if fit is None or piled > PILED:
         yield most, anchors, round(max(0.0, piled), 4)
