@@ -40,14 +40,21 @@ class DualArmBackend(Backend):
 
         return check(robot)
 
+    #: robot models whose arms are kept built (each compile with ``placement: auto`` makes a new
+    #: model, so an unbounded cache would grow with every compile of a long-lived process)
+    PAIRS_KEPT = 4
+
     def pair(self, robot: RobotModel):
         """The two arms of ``robot`` (built once per model: verification asks often)."""
         from .kinematics.arms import ArmPair
 
         cache = self.__dict__.setdefault("_pairs", {})
-        hit = cache.get(id(robot))
+        hit = cache.pop(id(robot), None)
         if hit is None or hit[0] is not robot:
-            hit = cache[id(robot)] = (robot, ArmPair.from_robot(robot))
+            hit = (robot, ArmPair.from_robot(robot))
+        cache[id(robot)] = hit  # most recently used last
+        while len(cache) > self.PAIRS_KEPT:
+            del cache[next(iter(cache))]
         return hit[1]
 
     def forward_kinematics(self, robot: RobotModel, trajectory: "JointTrajectory",

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -505,3 +506,18 @@ def test_verify_keeps_the_placement_the_compiler_chose(tmp_path, capsys):
     # the same model standing elsewhere does not reach the program's grasp points
     model.write_text(_variant("  placement: auto", "  placement: [0.3, 0]"), encoding="utf-8")
     assert main(["verify", str(out), "--robot", str(model)]) == 1
+
+
+def test_the_arms_are_built_once_per_model_and_not_kept_for_every_model():
+    """Verification asks for the arms of one model many times (built once); a long-lived process
+    that compiles with `placement: auto` makes a new model each time, and the arms of old ones
+    are let go (the cache is bounded)."""
+    backend = type(BACKEND)()
+    first = backend.pair(ROBOT)
+    assert backend.pair(ROBOT) is first
+    models = [replace(ROBOT, kinematics=dict(ROBOT.kinematics, placement=[0.01 * k, 0.0]))
+              for k in range(10)]
+    for m in models:
+        backend.pair(m)
+    assert len(backend._pairs) <= backend.PAIRS_KEPT
+    assert backend.pair(models[-1]) is backend.pair(models[-1])

@@ -1665,34 +1665,28 @@ def loop_place(before: Layout, after: Layout, move: Move) -> tuple[float, float]
     return min(1.0, max(0.0, at)), (hi - lo) / after.shape.lengths[span.component]
 
 
-def loop_misfit(before: Layout, after: Layout, move: Move, step) -> float:
+def loop_misfit(before: Layout, after: Layout, move: Move, step) -> float | None:
     """How far a kink is from the step's ``at`` and ``size``, each in its tolerance (0 when the
-    step asks neither): a loop asked for by place or size is kept nearest first, before the
-    roomiest."""
+    step asks neither; ``None`` when it is beyond a tolerance, :data:`AT_TOLERANCE` or
+    :data:`SIZE_TOLERANCE`, and so not the loop asked for): a loop asked for by place or size
+    is kept nearest first, before the roomiest."""
     if step is None or move.op != "CO_I" or (step.at is None and step.size is None):
         return 0.0
     got = loop_place(before, after, move)
     if got is None:
-        return math.inf
-    off = 0.0 if step.at is None else max(0.0, abs(got[0] - step.at) - AT_CLOSE) / AT_TOLERANCE
-    if step.size is not None:
-        off += abs(got[1] - step.size) / max(SIZE_TOLERANCE * step.size, 0.03)
-    return off
-
-
-def loop_as_asked(before: Layout, after: Layout, move: Move, step) -> bool:
-    """Does a realized kink honour the step's ``at`` and ``size`` (within the tolerances)?"""
-    if step is None or move.op != "CO_I" or (step.at is None and step.size is None):
-        return True
-    got = loop_place(before, after, move)
-    if got is None:
-        return False
+        return None
     at, size = got
-    if step.at is not None and abs(at - step.at) > AT_TOLERANCE:
-        return False
-    if step.size is not None and abs(size - step.size) > max(SIZE_TOLERANCE * step.size, 0.03):
-        return False
-    return True
+    off = 0.0
+    if step.at is not None:
+        if abs(at - step.at) > AT_TOLERANCE:
+            return None
+        off += max(0.0, abs(at - step.at) - AT_CLOSE) / AT_TOLERANCE
+    if step.size is not None:
+        room = max(SIZE_TOLERANCE * step.size, 0.03)
+        if abs(size - step.size) > room:
+            return None
+        off += abs(size - step.size) / room
+    return off
 
 
 def _check(lay: Layout, move: Move, fixed: frozenset[tuple[int, str]]):
@@ -1762,7 +1756,8 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         if after.state != move.result:
             tally.wrong += 1
             continue
-        if not loop_as_asked(lay, after, move, step):
+        misfit = loop_misfit(lay, after, move, step)
+        if misfit is None:
             tally.misplaced += 1
             continue
         q = quality(after, fixed)
@@ -1771,7 +1766,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             continue
         # a carry that leaves rope piled comes after those that lay it all out; a loop asked for by
         # size is kept nearest it first
-        batch.append(((m.params.get("piled", 0.0) > PILED, loop_misfit(lay, after, move, step), -q.score()),
+        batch.append(((m.params.get("piled", 0.0) > PILED, misfit, -q.score()),
                       tally.tried, m, after))
         if len(batch) >= CHOICES:
             for _, n, mm, aa in sorted(batch, key=lambda t: (t[0], t[1])):
