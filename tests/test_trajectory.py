@@ -213,15 +213,10 @@ def test_a_tight_bump_is_crossed_slowly_and_the_rest_at_speed(monkeypatch):
     assert m.duration < 0.8 * single.duration
 
 
-@st.composite
-def bezier_paths(draw):
-    """KPO-like table paths: a quintic from a grasp with a random heading to a cross point, then a
-    line -- random headings give loops, hairpins and near-cusps (the bends that slow a carry)."""
-    g = np.array([draw(st.floats(-0.12, 0.12)), draw(st.floats(0.32, 0.45))])
-    c = g + np.array([draw(st.floats(-0.12, 0.12)), draw(st.floats(-0.06, 0.06))])
-    if np.linalg.norm(c - g) < 0.04:
-        c = g + np.array([0.06, 0.0])
-    a, b = draw(st.floats(0, 2 * math.pi)), draw(st.floats(0, 2 * math.pi))
+def kpo_carry(g, c, a: float, b: float) -> np.ndarray:
+    """A KPO-like table path: a quintic from grasp ``g`` leaving at heading ``a`` to cross point
+    ``c`` reached at heading ``b``, then 5 cm of line."""
+    g, c = np.asarray(g, dtype=float), np.asarray(c, dtype=float)
     da, db = np.array([math.cos(a), math.sin(a)]), np.array([math.cos(b), math.sin(b)])
     h = 0.5 * float(np.linalg.norm(c - g))
     ctrl = np.array([g, g + 0.6 * h * da, g + 1.2 * h * da, c - 1.2 * h * db, c - 0.6 * h * db, c])
@@ -232,6 +227,17 @@ def bezier_paths(draw):
     pts = np.vstack([curve, line])
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     return pts[np.concatenate([[True], seg > 1e-9])]
+
+
+@st.composite
+def bezier_paths(draw):
+    """KPO-like table paths with random grasp, cross point and headings: random headings give
+    loops, hairpins and near-cusps (the bends that slow a carry)."""
+    g = np.array([draw(st.floats(-0.12, 0.12)), draw(st.floats(0.32, 0.45))])
+    c = g + np.array([draw(st.floats(-0.12, 0.12)), draw(st.floats(-0.06, 0.06))])
+    if np.linalg.norm(c - g) < 0.04:
+        c = g + np.array([0.06, 0.0])
+    return kpo_carry(g, c, draw(st.floats(0, 2 * math.pi)), draw(st.floats(0, 2 * math.pi)))
 
 
 def _timed(pts, lims):
@@ -268,6 +274,28 @@ def test_timing_under_the_local_speed_limit_holds_every_limit_and_beats_one_slow
     assert m.duration <= single.duration * (1 + 1e-12)
     assert m.duration >= path_bound(s, q, lims, tool, CART)["bound"] * (1 - 1e-6)
     assert m.duration >= path_bound(s, q, lims, tool, CART, fk)["bound"] * (1 - 1e-6)
+
+
+def test_a_carry_that_bends_while_it_speeds_up_gets_gentler_ramps_not_a_slower_bend(monkeypatch):
+    """A carry that curves from the grasp on: where the speed-up's own acceleration and jerk add
+    to the bend's and break a limit, the stretch keeps its speeds and ramps more gently -- much
+    faster than slowing the stretch as a whole, and still within every limit."""
+    import knotlang.trajectory.speed as S
+
+    lims = [JointLimits((-2 * math.pi, 2 * math.pi), 3.5, 17.0, 170.0)] * 2
+    s, q, tool, fk = _timed(kpo_carry((-0.048, 0.375), (-0.161, 0.33), 4.21, 4.07), lims)
+    m = follow(s, q, lims, CART, tool=tool, fk=fk)
+    tr = JointTrajectory("arm", ("j1", "j2"), m.times, m.positions, m.velocities, m.accelerations,
+                         {"j1": lims[0], "j2": lims[1]}, {"j1": "rad", "j2": "rad"})
+    rep = Report()
+    check_trajectory(tr, rep)
+    assert rep.ok, rep.violations
+    xt = fk(m.positions)
+    for order, lim in ((1, CART.velocity), (2, CART.acceleration), (3, CART.jerk)):
+        assert np.linalg.norm(divided_differences(m.times, xt, order), axis=1).max() <= lim * (1 + 1e-6)
+    monkeypatch.setattr(S, "MODES", ("halves", "whole"))
+    slowed = follow(s, q, lims, CART, tool=tool, fk=fk)
+    assert m.duration < 0.93 * slowed.duration
 
 
 def test_normal_jerk_cap_on_a_clothoid_and_a_circle():

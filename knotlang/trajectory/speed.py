@@ -50,6 +50,14 @@ SWING = 1.05
 STEP = 0.7
 #: rounds of local slow-downs before giving up
 ROUNDS = 40
+#: how often a stretch may get gentler ramps alone before it is slowed down (the ramps' share of
+#: a violation shrinks with them: measured on the hand's figure-eight, unbounded tries took 48
+#: rounds against 22 and were slower; 4 tries: 11.95 s of motion against 11.99)
+RAMP_TRIES = 4
+#: the ways of slowing an offending stretch, in the order tried (chain_under_target)
+MODES = ("ramps", "halves", "whole")
+#: a stretch ramps at a point where its acceleration or jerk is above this share of its own limit
+RAMPING = 0.05
 #: what a stretch may use of a limit after a slow-down (sampling between check points)
 USE = 0.997
 #: knots closer than this many grid steps are merged
@@ -307,34 +315,53 @@ def chain_under_target(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence
     the follower checks), and the profile's arc length there (which stretch
     broke a limit). Returns ``None`` if the slow-downs do not converge.
 
-    A stretch that breaks a limit only on the half next to its slower knot (a
-    run braking into a bend) is first slowed there alone; if that does not
-    converge, every offending stretch is slowed as a whole (which always gets
-    there: measured on the granny for the hand, the first way alone left a carry
-    to the uniform profile, 9 s slower).
+    Three ways of slowing an offending stretch are tried in turn, each only if
+    the one before does not converge:
+
+    1. ``ramps``: a stretch that breaks a limit where it changes speed (its
+       ramps' tangential acceleration and jerk add to the bend's own) gets
+       gentler ramps alone, its speeds kept, up to :data:`RAMP_TRIES` times;
+       otherwise as in 2. Measured on the overhand: SCARA 13.35 -> 13.04 s of
+       motion, hand 11.02 -> 10.56 s (the gap to the bound was in curved moves
+       slowed as a whole where only their ramps broke a limit);
+    2. ``halves``: a stretch that breaks a limit only on the half next to its
+       slower knot (a run braking into a bend) is slowed there alone;
+       otherwise as in 3;
+    3. ``whole``: every offending stretch is slowed as a whole (which always
+       gets there: measured on the granny for the hand, the second way alone
+       left a carry to the uniform profile, 9 s slower).
     """
-    chain = _chain(d, v, joint_limits, cart, usage, rounds, True)
-    return chain if chain is not None else _chain(d, v, joint_limits, cart, usage, rounds, False)
+    for mode in MODES:
+        chain = _chain(d, v, joint_limits, cart, usage, rounds, mode)
+        if chain is not None:
+            return chain
+    return None
+
+
+def _stretch_limits(d: PathDerivatives, a: int, b: int, joint_limits: Sequence[JointLimits],
+                    cart: CartesianLimits, tool: np.ndarray | None) -> tuple[float, float]:
+    """The arc length's own acceleration and jerk limits on grid points ``a..b``: what keeps
+    each joint (and the tool) in at the stretch's steepest point."""
+    qs = np.abs(d.q1[a:b + 1]).max(axis=0)
+    ta = [cart.acceleration / max(float(tool[a:b + 1].max()), 1e-12)] if tool is not None else []
+    tj = [cart.jerk / max(float(tool[a:b + 1].max()), 1e-12)] if tool is not None else []
+    return (min(ta + [lim.acceleration / max(float(qs[c]), 1e-12) for c, lim in enumerate(joint_limits)]),
+            min(tj + [lim.jerk / max(float(qs[c]), 1e-12) for c, lim in enumerate(joint_limits)]))
 
 
 def _chain(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence[JointLimits],
-           cart: CartesianLimits, usage: Usage, rounds: int, halves: bool) -> Chain | None:
+           cart: CartesianLimits, usage: Usage, rounds: int, mode: str) -> Chain | None:
     ki = zigzag(v)
-    g = d.g
-    sk = g[ki]
+    sk = d.g[ki]
     lengths = np.diff(sk).tolist()
     nseg = len(lengths)
     w = [float(v[i]) for i in ki]
     w[0] = w[-1] = 0.0
     speed = [float(v[a:b + 1].max()) for a, b in zip(ki, ki[1:])]
     tool = np.linalg.norm(d.x1, axis=1) if d.x1 is not None else None
-    acc, jerk = [], []
-    for a, b in zip(ki, ki[1:]):  # the arc length's own limits: what keeps each joint (and the tool) in
-        qs = np.abs(d.q1[a:b + 1]).max(axis=0)
-        ta = [cart.acceleration / max(float(tool[a:b + 1].max()), 1e-12)] if tool is not None else []
-        tj = [cart.jerk / max(float(tool[a:b + 1].max()), 1e-12)] if tool is not None else []
-        acc.append(min(ta + [lim.acceleration / max(float(qs[c]), 1e-12) for c, lim in enumerate(joint_limits)]))
-        jerk.append(min(tj + [lim.jerk / max(float(qs[c]), 1e-12) for c, lim in enumerate(joint_limits)]))
+    acc, jerk = (list(x) for x in zip(*(_stretch_limits(d, a, b, joint_limits, cart, tool)
+                                       for a, b in zip(ki, ki[1:]))))
+    eased = [0] * nseg  # how often each stretch got gentler ramps alone
     for _ in range(rounds):
         w = feasible_knots(w, lengths, acc, jerk)
         speed = [max(speed[i], w[i], w[i + 1]) for i in range(nseg)]
@@ -355,17 +382,32 @@ def _chain(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence[JointLimits
         hi = np.full(nseg, -np.inf)
         np.minimum.at(lo, seg[over], s_at[over])
         np.maximum.at(hi, seg[over], s_at[over])
+        at = None  # the chain's arc length and its derivatives on a fine time grid, when needed
         for i in np.nonzero(worst)[0].tolist():
             r = (float(worst[i]) / USE) ** STEP
+            if mode == "ramps" and eased[i] < RAMP_TRIES:
+                # a stretch that breaks a limit while it changes speed (its ramps add to the
+                # bend's own acceleration and jerk) gets gentler ramps, its speeds kept
+                mine = over & (seg == i)
+                s_w = float(s_at[mine][np.argmax(ratio[mine])])
+                if at is None:
+                    at = chain(np.linspace(0.0, chain.duration, 4001))
+                m = int(np.clip(np.searchsorted(at[0], s_w), 0, len(at[0]) - 1))
+                if abs(float(at[2][m])) > RAMPING * acc[i] or abs(float(at[3][m])) > RAMPING * jerk[i]:
+                    r = float(worst[i]) / USE
+                    acc[i] /= r * r
+                    jerk[i] /= r ** 3
+                    eased[i] += 1
+                    continue
             acc[i] /= r * r
             jerk[i] /= r ** 3
             # a stretch that breaks a limit only on the half next to its slower knot (a run
             # braking into a bend) is slowed there: gentler ramps and that knot slower; its
             # faster knot and top speed stay
             mid = 0.5 * (sk[i] + sk[i + 1])
-            if halves and w[i + 1] < w[i] and lo[i] >= mid:
+            if mode != "whole" and w[i + 1] < w[i] and lo[i] >= mid:
                 w[i + 1] /= r
-            elif halves and w[i] < w[i + 1] and hi[i] <= mid:
+            elif mode != "whole" and w[i] < w[i + 1] and hi[i] <= mid:
                 w[i] /= r
             else:
                 speed[i] /= r
