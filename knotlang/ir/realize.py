@@ -646,9 +646,6 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, trail: np.ndarray | N
         """The segment's old course moved a fraction ``lam`` of the way to its chord."""
         return (1.0 - lam) * old + lam * line
 
-    def length(course: np.ndarray) -> float:
-        return float(np.hypot(*np.diff(course, axis=0).T).sum())
-
     def draw(course: np.ndarray) -> tuple[object, int, float]:
         """Lay the segment's rope along ``course`` (from ``s_0`` to the crossing)."""
         arc = _arc(course)
@@ -670,7 +667,7 @@ def _drawn_through(fr: "_Frame", c: int, end: str, k: int, trail: np.ndarray | N
     for q in (0.0, 0.25, 0.5, 0.7):  # straighten as much of the segment as stays clear of rope
         s_most = s_0 + q * (s_1 - s_0)
         course = straight(s_most)
-        if (s_1 - s_0) - length(course) >= 0.02 and clear(course):
+        if (s_1 - s_0) - float(_arc(course)[-1]) >= 0.02 and clear(course):
             most = course
             break
     if most is None:
@@ -884,7 +881,7 @@ def _draws(fr: "_Frame", c: int, end: str, k: int, path, cross: np.ndarray, most
     fit = _drawn_through(fr, c, end, k, trail, cross)
     if fit is not None:
         yield fit[0], [fit[1]], 0.0
-    piled = _unlaid(most, c, k, anchors[0], float(np.hypot(*np.diff(trail, axis=0).T).sum()))
+    piled = _unlaid(most, c, k, anchors[0], float(_arc(trail)[-1]))
     if fit is None or piled > PILED:
         yield most, anchors, round(max(0.0, piled), 4)
 
