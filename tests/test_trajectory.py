@@ -186,6 +186,19 @@ def test_program_json_round_trip_is_exact():
     assert back.to_json() == d
 
 
+def _assert_within_limits(m, lims, fk) -> None:
+    """Every joint limit and continuity (as verification checks them) and the tool's velocity,
+    acceleration and jerk (divided differences of the written samples) hold."""
+    tr = JointTrajectory("arm", ("j1", "j2"), m.times, m.positions, m.velocities, m.accelerations,
+                         {"j1": lims[0], "j2": lims[1]}, {"j1": "rad", "j2": "rad"})
+    rep = Report()
+    check_trajectory(tr, rep)
+    assert rep.ok, rep.violations
+    xt = fk(m.positions)
+    for order, lim in ((1, CART.velocity), (2, CART.acceleration), (3, CART.jerk)):
+        assert np.linalg.norm(divided_differences(m.times, xt, order), axis=1).max() <= lim * (1 + 1e-6)
+
+
 def test_a_tight_bump_is_crossed_slowly_and_the_rest_at_speed(monkeypatch):
     """A chain of profiles under the local speed limit beats one profile slowed for the worst point."""
     import knotlang.trajectory.follow as F
@@ -199,14 +212,7 @@ def test_a_tight_bump_is_crossed_slowly_and_the_rest_at_speed(monkeypatch):
     tool = np.column_stack([pts, np.zeros(len(pts))])
     fk = lambda qq: np.column_stack([_fk(qq), np.zeros(len(qq))])  # noqa: E731
     m = follow(s, q, lims, CART, tool=tool, joint_names=["j1", "j2"], fk=fk)
-    tr = JointTrajectory("arm", ("j1", "j2"), m.times, m.positions, m.velocities, m.accelerations,
-                         {"j1": lims[0], "j2": lims[1]}, {"j1": "rad", "j2": "rad"})
-    rep = Report()
-    check_trajectory(tr, rep)
-    assert rep.ok, rep.violations  # continuous through the joins, within every joint limit
-    xt = fk(m.positions)
-    for order, lim in ((1, CART.velocity), (2, CART.acceleration), (3, CART.jerk)):
-        assert np.linalg.norm(divided_differences(m.times, xt, order), axis=1).max() <= lim * (1 + 1e-6)
+    _assert_within_limits(m, lims, fk)  # continuous through the joins, within every limit
     monkeypatch.setattr(F, "_under_speed_limit", lambda *a, **k: None)
     single = follow(s, q, lims, CART, tool=tool, joint_names=["j1", "j2"], fk=fk)
     assert single.profile.__class__.__name__ == "Profile1D"  # one profile, slowed for the bump
@@ -262,14 +268,7 @@ def test_timing_under_the_local_speed_limit_holds_every_limit_and_beats_one_slow
     lims = [JointLimits((-2 * math.pi, 2 * math.pi), 3.5, 17.0, 170.0)] * 2
     s, q, tool, fk = _timed(pts, lims)
     m = follow(s, q, lims, CART, tool=tool, joint_names=["j1", "j2"], fk=fk)
-    tr = JointTrajectory("arm", ("j1", "j2"), m.times, m.positions, m.velocities, m.accelerations,
-                         {"j1": lims[0], "j2": lims[1]}, {"j1": "rad", "j2": "rad"})
-    rep = Report()
-    check_trajectory(tr, rep)
-    assert rep.ok, rep.violations
-    xt = fk(m.positions)
-    for order, lim in ((1, CART.velocity), (2, CART.acceleration), (3, CART.jerk)):
-        assert np.linalg.norm(divided_differences(m.times, xt, order), axis=1).max() <= lim * (1 + 1e-6)
+    _assert_within_limits(m, lims, fk)
     single = F.follow(s, q, lims, CART, tool=tool, joint_names=["j1", "j2"], fk=fk, relax=False)
     assert m.duration <= single.duration * (1 + 1e-12)
     assert m.duration >= path_bound(s, q, lims, tool, CART)["bound"] * (1 - 1e-6)
@@ -285,14 +284,7 @@ def test_a_carry_that_bends_while_it_speeds_up_gets_gentler_ramps_not_a_slower_b
     lims = [JointLimits((-2 * math.pi, 2 * math.pi), 3.5, 17.0, 170.0)] * 2
     s, q, tool, fk = _timed(kpo_carry((-0.048, 0.375), (-0.161, 0.33), 4.21, 4.07), lims)
     m = follow(s, q, lims, CART, tool=tool, fk=fk)
-    tr = JointTrajectory("arm", ("j1", "j2"), m.times, m.positions, m.velocities, m.accelerations,
-                         {"j1": lims[0], "j2": lims[1]}, {"j1": "rad", "j2": "rad"})
-    rep = Report()
-    check_trajectory(tr, rep)
-    assert rep.ok, rep.violations
-    xt = fk(m.positions)
-    for order, lim in ((1, CART.velocity), (2, CART.acceleration), (3, CART.jerk)):
-        assert np.linalg.norm(divided_differences(m.times, xt, order), axis=1).max() <= lim * (1 + 1e-6)
+    _assert_within_limits(m, lims, fk)
     monkeypatch.setattr(S, "MODES", ("halves", "whole"))
     slowed = follow(s, q, lims, CART, tool=tool, fk=fk)
     assert m.duration < 0.93 * slowed.duration

@@ -23,7 +23,8 @@ from . import schema as S
 from .geometry import LIFT_HEIGHT, kpo_cubic
 from .kdata import kdata, point_at
 from .layout import Layout
-from .realize import PILED, SEARCHES, TOTAL, PlanNotRealizable, Realized, loop_place, new_sign, realize_plan
+from .realize import (PILED, SEARCHES, TOTAL, PlanNotRealizable, Realized, bight_place, loop_place, new_sign,
+                      realize_plan)
 from .rope_model import SPACING, straight
 
 NOT_REALIZABLE = "I100"
@@ -168,6 +169,9 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
         node = syntax[e.index]
         hint = ("give `at`, `angle` or `length` to steer it, or change the steps before so they leave "
                 "more room")
+        if e.asked:
+            hint = ("the ways to do it that the compiler found do not meet the step's `at`/`size`/`length` "
+                    "(where they lie is in the message): ask for that, or leave it to the compiler")
         if e.short:
             hint = ("the steps before used the end's rope up: have them cross nearer the knot (`at`) or "
                     "leave more rope past each crossing (`length`), or give the rope more length")
@@ -390,21 +394,10 @@ def _object_level(r: Realized, mv: TMove, L: float) -> S.ObjectLevel:
         place = loop_place(r.before, after, mv)
         if place is not None:
             position, length = place
-    elif mv.op == "CO_II" and len(new) == 2:
-        a = [s for c, s, _ in after.crossing_s(new[0]) + after.crossing_s(new[1])
-             if c == m.component and _moved(r, s)]
-        if len(a) == 2:
-            length = abs(a[1] - a[0]) / L
+    elif mv.op == "CO_II":  # the language's `at` and `length` of it (realize.bight_place)
+        position, length = bight_place(r, mv)
     return S.ObjectLevel(terminal, seg_name, None if position is None else S.rnd(position), direction,
                          argument, None if length is None else S.rnd(length))
-
-
-def _moved(r: Realized, s: float) -> bool:
-    """Did the rope point at arc length ``s`` of the moved component move?"""
-    m = r.manipulation
-    h = r.before.shape.spacing(m.component)
-    i = min(int(round(s / h)), len(r.before.shape.xy[m.component]) - 1)
-    return bool(np.any(r.before.shape.xy[m.component][i] != r.after.shape.xy[m.component][i]))
 
 
 def _path(r: Realized, kb: S.KData, lift: float) -> tuple[S.Path, float, list]:

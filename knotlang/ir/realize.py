@@ -1574,7 +1574,8 @@ class Tally:
     wrong: int = 0
     crowded: int = 0
     rear: int = 0  # candidates left out because they pass the carried part under (front only)
-    misplaced: int = 0  # loops away from the step's `at` or of another `size`
+    misplaced: int = 0  # loops or strands laid across away from the step's `at` or of another `size`/`length`
+    places: list = field(default_factory=list)  # what those made: (at, size) each, as misfit measures them
     end_under: bool = False  # carrying the end was not tried: it would pass under (front only)
     tip_gap: tuple[float, float] | None = None  # (end's tip to the crossed strand, that strand's rope), m
     rigid: str | None = None  # the name of the rigid object the end would pass under, if one
@@ -1601,8 +1602,8 @@ class Tally:
         why = [f"{n} {what}" for n, what in ((self.taut, "would pull the rope tight against its anchors"),
                                               (self.wrong, "give another crossing state"),
                                               (self.crowded, "lay strands too close or cross them too flat"),
-                                              (self.misplaced, "make the loop elsewhere or of another size "
-                                                               "than the step's `at`/`size`"))
+                                              (self.misplaced, "lie elsewhere or hold another length of "
+                                                               "rope than the step's `at`/`size`/`length`"))
                if n]
         short = ""
         if self.short_end is not None:
@@ -1616,6 +1617,9 @@ class Tally:
         if self.dropped and self.short_end is None:
             short += "; no carry of the end was made: " + ", ".join(
                 f"{n} {_DROPPED[k]}" for k, n in sorted(self.dropped.items(), key=lambda t: (-t[1], t[0])))
+        made = _ranges(self.places)
+        if made:
+            why[-1] += f" (they lie {made})"
         counts = [", ".join(why)] if why else []
         if self.seen > self.tried:  # (the cheap tests of _path_ok, before any drag)
             counts.append(f"{self.seen - self.tried} more left out before dragging: the gripper's path would "
@@ -1623,6 +1627,18 @@ class Tally:
                           "lay the rope across strands the move must not cross")
         return (f"no path realizes it: {self.tried} candidate path{'s' if self.tried != 1 else ''} tried"
                 + (f" ({'; '.join(counts)})" if counts else "") + rear + short)
+
+
+def _ranges(places: list) -> str:
+    """Where the misplaced candidates lie and how much rope they hold, as ranges ("at 0.30-0.33
+    of the segment, with 0.10 of the rope")."""
+    def span(xs: list) -> str:
+        lo, hi = min(xs), max(xs)
+        return f"{lo:.2f}" if round(lo, 2) == round(hi, 2) else f"{lo:.2f}-{hi:.2f}"
+    ats = [a for a, _ in places if a is not None]
+    sizes = [z for _, z in places if z is not None]
+    parts = ([f"at {span(ats)} of the segment"] if ats else []) + ([f"with {span(sizes)} of the rope"] if sizes else [])
+    return ", ".join(parts)
 
 
 #: what :attr:`Tally.dropped` counts, as the diagnostic says it
@@ -1662,27 +1678,66 @@ def loop_place(before: Layout, after: Layout, move: Move) -> tuple[float, float]
     return min(1.0, max(0.0, at)), (hi - lo) / after.shape.lengths[span.component]
 
 
-def loop_misfit(before: Layout, after: Layout, move: Move, step) -> float | None:
-    """How far a kink is from the step's ``at`` and ``size``, each in its tolerance (0 when the
-    step asks neither; ``None`` when it is beyond a tolerance, :data:`AT_TOLERANCE` or
-    :data:`SIZE_TOLERANCE`, and so not the loop asked for): a loop asked for by place or size
-    is kept nearest first, before the roomiest."""
-    if step is None or move.op != "CO_I" or (step.at is None and step.size is None):
+def bight_place(r: Realized, move: Move) -> tuple[float | None, float | None]:
+    """A strand laid across a segment (CO_II): where its first new crossing lies along the
+    crossed segment (a fraction of it, before the move) and the moved rope between its two new
+    crossings (a fraction of the moved component's length), as the IR's object level reports
+    them; ``None`` for either where it cannot be measured."""
+    before, after, m = r.before, r.after, r.manipulation
+    new = [move.result.number(lab) for lab in move.crossings]
+    span = before.span(move.raw.segments[1])
+    visits = after.crossing_s(new[0])
+    on_x = [v for v in visits if v[0] == span.component and span.start - 1e-6 <= v[1] <= span.end + 1e-6]
+    at = min(1.0, max(0.0, (on_x[0][1] - span.start) / span.length)) if on_x and span.length > 0 else None
+    length = None
+    if len(new) == 2:
+        h = before.shape.spacing(m.component)
+        last = len(before.shape.xy[m.component]) - 1
+
+        def moved(s: float) -> bool:
+            i = min(int(round(s / h)), last)
+            return bool(np.any(before.shape.xy[m.component][i] != after.shape.xy[m.component][i]))
+
+        a = [s for c, s, _ in after.crossing_s(new[0]) + after.crossing_s(new[1]) if c == m.component and moved(s)]
+        if len(a) == 2:
+            length = abs(a[1] - a[0]) / before.shape.lengths[m.component]
+    return at, length
+
+
+def asked_place(r: Realized, move: Move) -> tuple[float | None, float | None] | None:
+    """A loop's or a strand laid across's place and rope as the step's ``at`` and ``size`` /
+    ``length`` ask for them (:func:`loop_place`, :func:`bight_place`)."""
+    return loop_place(r.before, r.after, move) if move.op == "CO_I" else bight_place(r, move)
+
+
+def misfit(r: Realized, move: Move, step) -> float | None:
+    """How far a loop (CO_I) or a strand laid across a segment (CO_II) is from the step's
+    ``at`` and ``size`` / ``length``, each in its tolerance (0 when the step asks none of them;
+    ``None`` when one is beyond its tolerance, :data:`AT_TOLERANCE` or :data:`SIZE_TOLERANCE`,
+    and so not what the step asks for): what is asked for by place or size is kept nearest
+    first, before the roomiest. A CO_II's carries are not all steered by ``at`` and ``length``
+    (the end carried across and back is not), so they are measured on the result."""
+    if step is None or move.op not in ("CO_I", "CO_II"):
         return 0.0
-    got = loop_place(before, after, move)
+    L = r.before.shape.lengths[r.manipulation.component]
+    wanted = _wanted_length(step, L) if move.op == "CO_II" else None
+    size = step.size if move.op == "CO_I" else (None if wanted is None else wanted / L)
+    if step.at is None and size is None:
+        return 0.0
+    got = asked_place(r, move)
     if got is None:
         return None
-    at, size = got
+    at, got_size = got
     off = 0.0
     if step.at is not None:
-        if abs(at - step.at) > AT_TOLERANCE:
+        if at is None or abs(at - step.at) > AT_TOLERANCE:
             return None
         off += max(0.0, abs(at - step.at) - AT_CLOSE) / AT_TOLERANCE
-    if step.size is not None:
-        room = max(SIZE_TOLERANCE * step.size, 0.03)
-        if abs(size - step.size) > room:
+    if size is not None:
+        room = max(SIZE_TOLERANCE * size, 0.03)
+        if got_size is None or abs(got_size - size) > room:
             return None
-        off += abs(size - step.size) / room
+        off += abs(got_size - size) / room
     return off
 
 
@@ -1753,9 +1808,11 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         if after.state != move.result:
             tally.wrong += 1
             continue
-        misfit = loop_misfit(lay, after, move, step)
-        if misfit is None:
+        done = Realized(m, lay, after, tally.tried)
+        off = misfit(done, move, step)
+        if off is None:
             tally.misplaced += 1
+            tally.places.append(asked_place(done, move) or (None, None))
             continue
         q = quality(after, fixed)
         if not q.acceptable(diameter):
@@ -1763,7 +1820,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             continue
         # a carry that leaves rope piled comes after those that lay it all out; a loop asked for by
         # size is kept nearest it first
-        batch.append(((m.params.get("piled", 0.0) > PILED, misfit, -q.score()),
+        batch.append(((m.params.get("piled", 0.0) > PILED, off, -q.score()),
                       tally.tried, m, after))
         if len(batch) >= CHOICES:
             for _, n, mm, aa in sorted(batch, key=lambda t: (t[0], t[1])):
@@ -1878,11 +1935,13 @@ def alike(a: Layout, b: Layout) -> bool:
 class PlanNotRealizable(Exception):
     """Step ``index`` (0-based) of a plan has no realization after backtracking."""
 
-    def __init__(self, index: int, reason: str, rear: bool = False, short: bool = False):
+    def __init__(self, index: int, reason: str, rear: bool = False, short: bool = False,
+                 asked: bool = False):
         super().__init__(f"step {index + 1}: {reason}")
         self.index, self.reason = index, reason
         self.rear = rear  # some way to do it was left out for passing rope under rope (front only)
         self.short = short  # the end has too little rope left to reach the segment it must cross
+        self.asked = asked  # some way to do it was left out for missing the step's `at`/`size`/`length`
 
 
 def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = None,
@@ -1906,13 +1965,13 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
     """
     steps = list(steps) if steps is not None else [None] * len(moves)
     front = list(front) if front is not None else [False] * len(moves)
-    worst: list = [-1, "no path realizes it", False, False]
+    worst: list = [-1, "no path realizes it", False, False, False]
     left = [nodes]
     pool = pool if pool is not None else [total]  # drags left, shared with the caller's other searches
 
-    def note(i: int, reason: str, rear: bool = False, short: bool = False) -> None:
+    def note(i: int, reason: str, rear: bool = False, short: bool = False, asked: bool = False) -> None:
         if i > worst[0]:
-            worst[:] = [i, reason, rear, short]
+            worst[:] = [i, reason, rear, short, asked]
 
     def go(i: int, here: Layout) -> list[Realized] | None:
         if progress is not None and i < len(moves):
@@ -1942,10 +2001,11 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
             note(i, e.reason)
             return None
         if not found:
-            note(i, tally.reason(), tally.rear > 0 or tally.end_under, tally.short_end is not None)
+            note(i, tally.reason(), tally.rear > 0 or tally.end_under, tally.short_end is not None,
+                 tally.misplaced > 0)
         return None
 
     out = go(0, lay)
     if out is None:
-        raise PlanNotRealizable(max(worst[0], 0), worst[1], worst[2], worst[3])
+        raise PlanNotRealizable(max(worst[0], 0), *worst[1:])
     return out
