@@ -285,7 +285,7 @@ def test_a_carry_that_bends_while_it_speeds_up_gets_gentler_ramps_not_a_slower_b
     s, q, tool, fk = _timed(kpo_carry((-0.048, 0.375), (-0.161, 0.33), 4.21, 4.07), lims)
     m = follow(s, q, lims, CART, tool=tool, fk=fk)
     _assert_within_limits(m, lims, fk)
-    monkeypatch.setattr(S, "MODES", ("halves", "whole"))
+    monkeypatch.setattr(S, "RAMP_TRIES", 0)
     slowed = follow(s, q, lims, CART, tool=tool, fk=fk)
     assert m.duration < 0.93 * slowed.duration
 

@@ -428,8 +428,9 @@ def _steering(step) -> tuple[tuple[float, ...], tuple[float, ...]]:
 
 
 def _wanted_length(step, rope: float) -> float | None:
-    """The recipe's ``length`` of the new terminal segment in metres (a bare number is a
-    fraction of the ``rope``), or ``None`` when the step leaves it to the compiler."""
+    """The recipe's ``length`` in metres (a bare number is a fraction of the ``rope``): of the new
+    terminal segment (CO_IV), or of the moved rope between the two new crossings (CO_II);
+    ``None`` when the step leaves it to the compiler."""
     if step is None or step.length is None:
         return None
     return step.length.si if step.length.unit else step.length.si * rope
@@ -1576,6 +1577,7 @@ class Tally:
     rear: int = 0  # candidates left out because they pass the carried part under (front only)
     misplaced: int = 0  # loops or strands laid across away from the step's `at` or of another `size`/`length`
     places: list = field(default_factory=list)  # what those made: (at, size) each, as misfit measures them
+    ask: tuple = (None, None)  # what the step asked of them: (at, size)
     end_under: bool = False  # carrying the end was not tried: it would pass under (front only)
     tip_gap: tuple[float, float] | None = None  # (end's tip to the crossed strand, that strand's rope), m
     rigid: str | None = None  # the name of the rigid object the end would pass under, if one
@@ -1617,7 +1619,7 @@ class Tally:
         if self.dropped and self.short_end is None:
             short += "; no carry of the end was made: " + ", ".join(
                 f"{n} {_DROPPED[k]}" for k, n in sorted(self.dropped.items(), key=lambda t: (-t[1], t[0])))
-        made = _ranges(self.places)
+        made = _places(self.places, self.ask)
         if made:
             why[-1] += f" (they lie {made})"
         counts = [", ".join(why)] if why else []
@@ -1629,16 +1631,26 @@ class Tally:
                 + (f" ({'; '.join(counts)})" if counts else "") + rear + short)
 
 
-def _ranges(places: list) -> str:
-    """Where the misplaced candidates lie and how much rope they hold, as ranges ("at 0.30-0.33
-    of the segment, with 0.10 of the rope")."""
-    def span(xs: list) -> str:
-        lo, hi = min(xs), max(xs)
-        return f"{lo:.2f}" if round(lo, 2) == round(hi, 2) else f"{lo:.2f}-{hi:.2f}"
-    ats = [a for a, _ in places if a is not None]
-    sizes = [z for _, z in places if z is not None]
-    parts = ([f"at {span(ats)} of the segment"] if ats else []) + ([f"with {span(sizes)} of the rope"] if sizes else [])
-    return ", ".join(parts)
+def _places(places: list, ask: tuple) -> str:
+    """Where the misplaced candidates lie and how much rope they hold, pair by pair, nearest
+    what the step asks first ("at 0.32 of the segment with 0.10 of the rope, at 0.24 with
+    0.08"), at most :data:`PLACES_SAID`."""
+    def off(p: tuple) -> float:
+        return sum(abs(g - w) for g, w in zip(p, ask) if g is not None and w is not None)
+
+    pairs = sorted({(None if a is None else round(a, 2), None if z is None else round(z, 2)) for a, z in places},
+                   key=lambda p: (off(p), p[0] is None, p[0] or 0.0, p[1] is None, p[1] or 0.0))
+    said = []
+    for k, (a, z) in enumerate(pairs[:PLACES_SAID]):
+        where = f"at {a:.2f}" + (" of the segment" if k == 0 else "") if a is not None else ""
+        rope = f"with {z:.2f}" + (" of the rope" if k == 0 else "") if z is not None else ""
+        said.append(" ".join(x for x in (where, rope) if x))
+    more = f", and {len(pairs) - PLACES_SAID} more" if len(pairs) > PLACES_SAID else ""
+    return ", ".join(x for x in said if x) + more
+
+
+#: how many of the misplaced candidates' places a refusal lists
+PLACES_SAID = 4
 
 
 #: what :attr:`Tally.dropped` counts, as the diagnostic says it
@@ -1707,7 +1719,21 @@ def bight_place(r: Realized, move: Move) -> tuple[float | None, float | None]:
 def asked_place(r: Realized, move: Move) -> tuple[float | None, float | None] | None:
     """A loop's or a strand laid across's place and rope as the step's ``at`` and ``size`` /
     ``length`` ask for them (:func:`loop_place`, :func:`bight_place`)."""
-    return loop_place(r.before, r.after, move) if move.op == "CO_I" else bight_place(r, move)
+    if move.op == "CO_I":
+        return loop_place(r.before, r.after, move)
+    return bight_place(r, move) if move.op == "CO_II" else None
+
+
+def asked(r: Realized, move: Move, step) -> tuple[float | None, float | None]:
+    """What the step asks of a loop or a strand laid across: ``at``, and ``size`` / ``length``
+    as a fraction of the moved component's length (``None`` where it asks nothing)."""
+    if step is None or move.op not in ("CO_I", "CO_II"):
+        return None, None
+    if move.op == "CO_I":
+        return step.at, step.size
+    L = r.before.shape.lengths[r.manipulation.component]
+    wanted = _wanted_length(step, L)
+    return step.at, None if wanted is None else wanted / L
 
 
 def misfit(r: Realized, move: Move, step) -> float | None:
@@ -1717,22 +1743,18 @@ def misfit(r: Realized, move: Move, step) -> float | None:
     and so not what the step asks for): what is asked for by place or size is kept nearest
     first, before the roomiest. A CO_II's carries are not all steered by ``at`` and ``length``
     (the end carried across and back is not), so they are measured on the result."""
-    if step is None or move.op not in ("CO_I", "CO_II"):
-        return 0.0
-    L = r.before.shape.lengths[r.manipulation.component]
-    wanted = _wanted_length(step, L) if move.op == "CO_II" else None
-    size = step.size if move.op == "CO_I" else (None if wanted is None else wanted / L)
-    if step.at is None and size is None:
+    want_at, size = asked(r, move, step)
+    if want_at is None and size is None:
         return 0.0
     got = asked_place(r, move)
     if got is None:
         return None
     at, got_size = got
     off = 0.0
-    if step.at is not None:
-        if at is None or abs(at - step.at) > AT_TOLERANCE:
+    if want_at is not None:
+        if at is None or abs(at - want_at) > AT_TOLERANCE:
             return None
-        off += max(0.0, abs(at - step.at) - AT_CLOSE) / AT_TOLERANCE
+        off += max(0.0, abs(at - want_at) - AT_CLOSE) / AT_TOLERANCE
     if size is not None:
         room = max(SIZE_TOLERANCE * size, 0.03)
         if got_size is None or abs(got_size - size) > room:
@@ -1813,6 +1835,7 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
         if off is None:
             tally.misplaced += 1
             tally.places.append(asked_place(done, move) or (None, None))
+            tally.ask = asked(done, move, step)
             continue
         q = quality(after, fixed)
         if not q.acceptable(diameter):

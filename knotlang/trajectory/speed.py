@@ -54,7 +54,7 @@ ROUNDS = 40
 #: a violation shrinks with them: measured on the hand's figure-eight, unbounded tries took 48
 #: rounds against 22 and were slower; 4 tries: 11.95 s of motion against 11.99)
 RAMP_TRIES = 4
-#: the ways of slowing an offending stretch, in the order tried (chain_under_target)
+#: the ways of slowing an offending stretch (chain_under_target)
 MODES = ("ramps", "halves", "whole")
 #: a stretch ramps at a point where its acceleration or jerk is above this share of its own limit
 RAMPING = 0.05
@@ -315,8 +315,9 @@ def chain_under_target(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence
     the follower checks), and the profile's arc length there (which stretch
     broke a limit). Returns ``None`` if the slow-downs do not converge.
 
-    Three ways of slowing an offending stretch are tried in turn, each only if
-    the one before does not converge:
+    Three ways of slowing an offending stretch: the first two are both tried and
+    the faster chain kept (gentler ramps alone were slower on 2 of 52 random
+    KPO carries, by 3.6 and 9 %), the third only if neither converges:
 
     1. ``ramps``: a stretch that breaks a limit where it changes speed (its
        ramps' tangential acceleration and jerk add to the bend's own) gets
@@ -331,11 +332,11 @@ def chain_under_target(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence
        gets there: measured on the granny for the hand, the second way alone
        left a carry to the uniform profile, 9 s slower).
     """
-    for mode in MODES:
-        chain = _chain(d, v, joint_limits, cart, usage, rounds, mode)
-        if chain is not None:
-            return chain
-    return None
+    found = [c for c in (_chain(d, v, joint_limits, cart, usage, rounds, "ramps") if RAMP_TRIES else None,
+                         _chain(d, v, joint_limits, cart, usage, rounds, "halves")) if c is not None]
+    if not found:
+        return _chain(d, v, joint_limits, cart, usage, rounds, "whole")
+    return min(found, key=lambda c: c.duration)  # (the first, ramps, on a tie)
 
 
 def _stretch_limits(d: PathDerivatives, a: int, b: int, joint_limits: Sequence[JointLimits],
@@ -351,6 +352,7 @@ def _stretch_limits(d: PathDerivatives, a: int, b: int, joint_limits: Sequence[J
 
 def _chain(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence[JointLimits],
            cart: CartesianLimits, usage: Usage, rounds: int, mode: str) -> Chain | None:
+    assert mode in MODES, mode
     ki = zigzag(v)
     sk = d.g[ki]
     lengths = np.diff(sk).tolist()
