@@ -1736,20 +1736,21 @@ def asked(r: Realized, move: Move, step) -> tuple[float | None, float | None]:
     return step.at, None if wanted is None else wanted / L
 
 
-def misfit(r: Realized, move: Move, step) -> float | None:
-    """How far a loop (CO_I) or a strand laid across a segment (CO_II) is from the step's
-    ``at`` and ``size`` / ``length``, each in its tolerance (0 when the step asks none of them;
-    ``None`` when one is beyond its tolerance, :data:`AT_TOLERANCE` or :data:`SIZE_TOLERANCE`,
-    and so not what the step asks for): what is asked for by place or size is kept nearest
-    first, before the roomiest. A CO_II's carries are not all steered by ``at`` and ``length``
-    (the end carried across and back is not), so they are measured on the result."""
-    want_at, size = asked(r, move, step)
+def misfit(place: tuple[float | None, float | None] | None,
+           ask: tuple[float | None, float | None]) -> float | None:
+    """How far a loop (CO_I) or a strand laid across a segment (CO_II) lies, ``place``
+    (:func:`asked_place`), from what its step asks, ``ask`` (:func:`asked`), each in its
+    tolerance (0 when the step asks nothing; ``None`` when one is beyond its tolerance,
+    :data:`AT_TOLERANCE` or :data:`SIZE_TOLERANCE`, and so not what the step asks for): what is
+    asked for by place or size is kept nearest first, before the roomiest. A CO_II's carries are
+    not all steered by ``at`` and ``length`` (the end carried across and back is not), so they
+    are measured on the result."""
+    want_at, size = ask
     if want_at is None and size is None:
         return 0.0
-    got = asked_place(r, move)
-    if got is None:
+    if place is None:
         return None
-    at, got_size = got
+    at, got_size = place
     off = 0.0
     if want_at is not None:
         if at is None or abs(at - want_at) > AT_TOLERANCE:
@@ -1831,11 +1832,13 @@ def realizations(lay: Layout, move: Move, step=None, fixed: frozenset[tuple[int,
             tally.wrong += 1
             continue
         done = Realized(m, lay, after, tally.tried)
-        off = misfit(done, move, step)
+        ask = asked(done, move, step)
+        place = asked_place(done, move) if ask != (None, None) else None
+        off = misfit(place, ask)
         if off is None:
             tally.misplaced += 1
-            tally.places.append(asked_place(done, move) or (None, None))
-            tally.ask = asked(done, move, step)
+            tally.places.append(place or (None, None))
+            tally.ask = ask
             continue
         q = quality(after, fixed)
         if not q.acceptable(diameter):

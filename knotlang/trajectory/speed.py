@@ -386,7 +386,7 @@ def _chain(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence[JointLimits
         np.maximum.at(hi, seg[over], s_at[over])
         at = None  # the chain's arc length and its derivatives on a fine time grid, when needed
         for i in np.nonzero(worst)[0].tolist():
-            r = (float(worst[i]) / USE) ** STEP
+            ramping = False
             if mode == "ramps" and eased[i] < RAMP_TRIES:
                 # a stretch that breaks a limit while it changes speed (its ramps add to the
                 # bend's own acceleration and jerk) gets gentler ramps, its speeds kept
@@ -395,14 +395,13 @@ def _chain(d: PathDerivatives, v: np.ndarray, joint_limits: Sequence[JointLimits
                 if at is None:
                     at = chain(np.linspace(0.0, chain.duration, 4001))
                 m = int(np.clip(np.searchsorted(at[0], s_w), 0, len(at[0]) - 1))
-                if abs(float(at[2][m])) > RAMPING * acc[i] or abs(float(at[3][m])) > RAMPING * jerk[i]:
-                    r = float(worst[i]) / USE
-                    acc[i] /= r * r
-                    jerk[i] /= r ** 3
-                    eased[i] += 1
-                    continue
+                ramping = abs(float(at[2][m])) > RAMPING * acc[i] or abs(float(at[3][m])) > RAMPING * jerk[i]
+            r = float(worst[i]) / USE if ramping else (float(worst[i]) / USE) ** STEP
             acc[i] /= r * r
             jerk[i] /= r ** 3
+            if ramping:
+                eased[i] += 1
+                continue
             # a stretch that breaks a limit only on the half next to its slower knot (a run
             # braking into a bend) is slowed there: gentler ramps and that knot slower; its
             # faster knot and top speed stay
