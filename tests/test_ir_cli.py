@@ -168,6 +168,41 @@ def test_an_end_without_rope_enough_is_refused_saying_how_much_it_has(capsys, tm
     assert "hint: the steps before used the end's rope up" in err and "`at`" in err
 
 
+SHORT_HITCH = """knot short_hitch "Short hitch" {
+  rope r length 1.2 m diameter 6 mm
+  rod rod length 0.21 m diameter 20 mm
+  fix r.E_l clamp
+  steps {
+    move r.E_r under rod sign + as under_rod
+    move r.E_r over rod.E_l -> under_rod sign + as over_rod
+    move r.E_r over r.E_l -> under_rod sign + as cross1
+    move r.E_r under cross1.under -> under_rod sign +
+  }
+}
+"""
+
+
+def test_a_short_end_refusal_says_what_each_earlier_carry_left_it():
+    """The first half hitch of recipes/two-half-hitches.knot: the tuck (step 4) finds the end short,
+    and the hint says how much rope past its new crossing each earlier carry of that end left,
+    so the user knows which step to give a `length` (the last figure is the one the message
+    measures: the same layout)."""
+    from knotlang.ir.lower import LoweringError, Options, lower
+    from knotlang.recipe import check_text
+
+    (checked,) = check_text(SHORT_HITCH, "short.knot").recipes
+    with pytest.raises(LoweringError) as e:
+        lower(checked, "short.knot", SHORT_HITCH, Options(drags=100))
+    (d,) = e.value.diagnostics
+    assert "step 4 (CO_IV) cannot be done" in d.message and d.line == 9
+    has = float(re.search(r"the end has ([\d.]+) m of rope past its last crossing", d.message).group(1))
+    kept = re.search(r"past its new crossing it kept (.*?\)):", d.hint).group(1)
+    pairs = [(int(n), float(m)) for m, n in re.findall(r"([\d.]+) m after step (\d)", kept)]
+    assert [n for n, _ in pairs] == [1, 2, 3]  # every earlier carry of r.E_r, in order
+    assert all(0.0 < m < 1.2 for _, m in pairs)
+    assert abs(pairs[-1][1] - has) <= 0.005
+
+
 def test_an_end_with_no_way_across_is_refused_saying_why_each_was_left_out(capsys, tmp_path):
     """The end has rope enough, but every way across was left out before any carry was made:
     the diagnostic counts why, most common first (here the step asks for 0.45 m past the

@@ -173,8 +173,10 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
             hint = ("the ways to do it that the compiler found do not meet the step's `at`/`size`/`length` "
                     "(where they lie is in the message): ask for that, or leave it to the compiler")
         if e.short:
-            hint = ("the steps before used the end's rope up: have them cross nearer the knot (`at`) or "
-                    "leave more rope past each crossing (`length`), or give the rope more length")
+            kept = ", ".join(f"{m:.2f} m after step {n}" for n, m in e.kept)
+            hint = (f"the steps before used the end's rope up{f' (past its new crossing it kept {kept})' if kept else ''}: "
+                    "have them cross nearer the knot (`at`) or leave more rope past each crossing (`length`), "
+                    "or give the rope more length")
         if e.rear and node is not None:
             if node.skill == "rope moving" and "rope permutation" not in options.front:
                 hint = ("write the step with `permute`: rope permutation passes one strand under the "

@@ -1958,13 +1958,26 @@ def alike(a: Layout, b: Layout) -> bool:
                for p, q in zip(a.visit_s, b.visit_s))
 
 
+def _kept(moves: Sequence[Move], i: int, done: Sequence[Layout]) -> tuple[tuple[int, float], ...]:
+    """For move ``i``, which carries an end: (step number, rope the end kept past its new crossing)
+    for each move before it that carried the same end, measured on the layouts ``done`` left."""
+    end = moves[i].raw.end
+    if end is None:
+        return ()
+    return tuple((j + 1, round(lay.span(lay.state.diagram.end_segment(*end)).length, 3))
+                 for j, lay in enumerate(done[:i]) if moves[j].raw.end == end)
+
+
 class PlanNotRealizable(Exception):
     """Step ``index`` (0-based) of a plan has no realization after backtracking."""
 
     def __init__(self, index: int, reason: str, rear: bool = False, short: bool = False,
-                 asked: bool = False):
+                 asked: bool = False, kept: tuple[tuple[int, float], ...] = ()):
         super().__init__(f"step {index + 1}: {reason}")
         self.index, self.reason = index, reason
+        #: with ``short``: (step number, rope the end kept past its new crossing) for each step
+        #: before that carried the same end, on the way the search got furthest
+        self.kept = kept
         self.rear = rear  # some way to do it was left out for passing rope under rope (front only)
         self.short = short  # the end has too little rope left to reach the segment it must cross
         self.asked = asked  # some way to do it was left out for missing the step's `at`/`size`/`length`
@@ -1991,13 +2004,14 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
     """
     steps = list(steps) if steps is not None else [None] * len(moves)
     front = list(front) if front is not None else [False] * len(moves)
-    worst: list = [-1, "no path realizes it", False, False, False]
+    worst: list = [-1, "no path realizes it", False, False, False, ()]
     left = [nodes]
     pool = pool if pool is not None else [total]  # drags left, shared with the caller's other searches
+    done: list[Layout] = []  # the layouts the steps on the way being tried left, in order
 
     def note(i: int, reason: str, rear: bool = False, short: bool = False, asked: bool = False) -> None:
         if i > worst[0]:
-            worst[:] = [i, reason, rear, short, asked]
+            worst[:] = [i, reason, rear, short, asked, _kept(moves, i, done) if short else ()]
 
     def go(i: int, here: Layout) -> list[Realized] | None:
         if progress is not None and i < len(moves):
@@ -2018,7 +2032,9 @@ def realize_plan(lay: Layout, moves: Sequence[Move], steps: Sequence | None = No
                     continue  # the same rope between crossings as one explored: nothing new below it
                 tried.append(r.after)
                 left[0] -= 1
+                done.append(r.after)
                 rest = go(i + 1, r.after)
+                done.pop()
                 if rest is not None:
                     return [r, *rest]
                 if len(tried) > alternatives or left[0] <= 0 or pool[0] <= 0:
