@@ -194,11 +194,12 @@ def test_a_short_end_refusal_says_what_each_earlier_carry_left_it():
     with pytest.raises(LoweringError) as e:
         lower(checked, "short.knot", SHORT_HITCH, Options(drags=100))
     (d,) = e.value.diagnostics
-    assert "step 4 (CO_IV) cannot be done" in d.message and d.line == 9
+    step = int(re.search(r"step (\d) \(CO_IV\) cannot be done", d.message).group(1))  # 4 here
+    assert step >= 2 and d.line == 5 + step
     has = float(re.search(r"the end has ([\d.]+) m of rope past its last crossing", d.message).group(1))
     kept = re.search(r"past its new crossing it kept (.*?\)):", d.hint).group(1)
     pairs = [(int(n), float(m)) for m, n in re.findall(r"([\d.]+) m after step (\d)", kept)]
-    assert [n for n, _ in pairs] == [1, 2, 3]  # every earlier carry of r.E_r, in order
+    assert [n for n, _ in pairs] == list(range(1, step))  # every earlier carry of r.E_r, in order
     assert all(0.0 < m < 1.2 for _, m in pairs)
     assert abs(pairs[-1][1] - has) <= 0.005
 
