@@ -73,6 +73,10 @@ class Layout:
         end = vs[ref.index] if ref.index < len(vs) else self.shape.lengths[ref.component]
         return SegmentSpan(ref.component, ref.index, start, end)
 
+    def end_span(self, c: int, end: str) -> SegmentSpan:
+        """Where the terminal segment at end ``end`` ("E_l" or "E_r") of component ``c`` lies."""
+        return self.span(self.state.diagram.end_segment(c, end))
+
     def segment_at(self, c: int, s: float) -> int:
         """Global segment holding arc length ``s`` of component ``c``."""
         idx = sum(1 for v in self.visit_s[c] if v < s)

@@ -23,8 +23,8 @@ from . import schema as S
 from .geometry import LIFT_HEIGHT, kpo_cubic
 from .kdata import kdata, point_at
 from .layout import Layout
-from .realize import (PILED, SEARCHES, TOTAL, PlanNotRealizable, Realized, bight_place, loop_place, new_sign,
-                      realize_plan)
+from .realize import (PILED, SEARCHES, TOTAL, PlanNotRealizable, Realized, bight_place, crossing_on, loop_place,
+                      new_sign, realize_plan)
 from .rope_model import SPACING, straight
 
 NOT_REALIZABLE = "I100"
@@ -174,9 +174,9 @@ def lower(checked, file: str = "<input>", text: str | None = None, options: Opti
                     "(where they lie is in the message): ask for that, or leave it to the compiler")
         if e.short:
             kept = ", ".join(f"{m:.2f} m after step {n}" for n, m in e.kept)
-            hint = (f"the steps before used the end's rope up{f' (past its new crossing it kept {kept})' if kept else ''}: "
-                    "have them cross nearer the knot (`at`) or leave more rope past each crossing (`length`), "
-                    "or give the rope more length")
+            said = f" (past its new crossing it kept {kept})" if kept else ""
+            hint = (f"the steps before used the end's rope up{said}: have them cross nearer the knot (`at`) "
+                    "or leave more rope past each crossing (`length`), or give the rope more length")
         if e.rear and node is not None:
             if node.skill == "rope moving" and "rope permutation" not in options.front:
                 hint = ("write the step with `permute`: rope permutation passes one strand under the "
@@ -359,45 +359,39 @@ def _object_level(r: Realized, mv: TMove, L: float) -> S.ObjectLevel:
     new = [res.number(lab) for lab in mv.crossings]
     crossed = raw.segments[-1] if mv.op != "CO_II" else raw.segments[1]
     seg_name = mv.source.segment_name(crossed) if mv.op != "CO_I" else mv.source.segment_name(raw.segments[0])
-    span = r.before.span(crossed if mv.op != "CO_I" else raw.segments[0])
     direction = m.level
     terminal = None
     length = None
     argument = None
-    position = None
     visits = after.crossing_s(new[0])  # (component, s, upper) of both visits
-    # the visit on the crossed segment (its rope keeps its arc lengths, moved or not) and the other
-    on_x = [v for v in visits if v[0] == span.component and span.start - 1e-6 <= v[1] <= span.end + 1e-6]
+    on_end = []
     if mv.op == "CO_IV":  # the end's own visit lies on its terminal segment
         c_end, e_end = raw.end
         last = after.visit_s[c_end][-1] if e_end == "E_r" else after.visit_s[c_end][0]
         on_end = [v for v in visits if v[0] == c_end and abs(v[1] - last) < 1e-9]
-        on_x = [v for v in on_x if v not in on_end] or on_x
-        mover = on_end[:1]
-    else:
-        mover = [v for v in visits if v not in on_x[:1]]
-    if on_x and span.length > 0:
-        position = min(1.0, max(0.0, (on_x[0][1] - span.start) / span.length))
+    # the visit on the crossed segment and the other (for a CO_II, `position` is the `at` of
+    # realize.bight_place)
+    on_x, position = crossing_on(r.before, after, new[0], crossed if mv.op != "CO_I" else raw.segments[0],
+                                 leave=on_end)
+    mover = on_end[:1] if mv.op == "CO_IV" else [v for v in visits if v not in on_x[:1]]
     if on_x and mover:
         t_o = after.shape.heading(on_x[0][0], on_x[0][1])
         t_m = after.shape.heading(mover[0][0], mover[0][1])
         if mv.op == "CO_IV" and raw.end[1] == "E_l":
             t_m = -t_m  # the end's direction: towards the end
         argument = S.bearing(math.degrees(math.atan2(t_o[0] * t_m[1] - t_o[1] * t_m[0], float(t_o @ t_m))))
-    dg = res.diagram
     if mv.op == "CO_IV":
         c, end = raw.end
         terminal = "end_terminal" if end == "E_r" else "start_terminal"
-        g = dg.end_segment(c, end)
-        length = after.span(g).length / L
+        length = after.end_span(c, end).length / L
         direction = "over" if raw.over else "under"
     elif mv.op == "CO_I":  # the language's `at` and `size` of a loop (realize.loop_place)
         direction = "over" if raw.over else "under"
         place = loop_place(r.before, after, mv)
         if place is not None:
             position, length = place
-    elif mv.op == "CO_II":  # the language's `at` and `length` of it (realize.bight_place)
-        position, length = bight_place(r, mv)
+    elif mv.op == "CO_II":  # the language's `length` of it (realize.bight_place)
+        length = bight_place(r, mv)[1]
     return S.ObjectLevel(terminal, seg_name, None if position is None else S.rnd(position), direction,
                          argument, None if length is None else S.rnd(length))
 
@@ -577,13 +571,12 @@ def _tighten_step(index: int, recipe, text: str | None, lay: Layout, state: Stat
 def _short_end(lay: Layout, fixed_ends: set, names: list[str]) -> str | None:
     """Why the finished knot will not do: a free rope end left too short to grasp for
     the pull (``PULL_GRASP`` from its tip, plus a rope's width), or ``None``."""
-    dg = lay.state.diagram
     for c, comp in enumerate(lay.state.word):
         if lay.shape.kinds[c] != "rope" or not comp:
             continue
         need = PULL_GRASP + lay.shape.diameters[c]
         for end in ("E_l", "E_r"):
-            left = lay.span(dg.end_segment(c, end)).length
+            left = lay.end_span(c, end).length
             if (c, end) not in fixed_ends and left < need:
                 return (f"it leaves {names[c]}.{end} only {left * 1000:.0f} mm of rope beyond the knot "
                         f"(at least {need * 1000:.0f} mm to grasp it)")

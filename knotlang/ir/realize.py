@@ -300,7 +300,7 @@ def quality(lay: Layout, fixed: frozenset[tuple[int, str]] = frozenset()) -> Qua
             continue
         for end in ("E_l", "E_r"):
             if (c, end) not in fixed:
-                slack = min(slack, lay.span(dg.end_segment(c, end)).length)
+                slack = min(slack, lay.end_span(c, end).length)
         for seg in lay.state.segments(c):
             if seg.start is not None and seg.start == seg.end:
                 loop = min(loop, lay.span(dg.global_index(c, seg.index)).length)
@@ -1690,6 +1690,21 @@ def loop_place(before: Layout, after: Layout, move: Move) -> tuple[float, float]
     return min(1.0, max(0.0, at)), (hi - lo) / after.shape.lengths[span.component]
 
 
+def crossing_on(before: Layout, after: Layout, number: int, segment: int, leave: Sequence = ()
+                ) -> tuple[list[tuple[int, float, bool]], float | None]:
+    """Crossing ``number`` of ``after`` on global segment ``segment`` of ``before`` (the rope it
+    crosses keeps its arc lengths, moved or not): its visits that lie on that segment's rope
+    (those in ``leave`` left out, unless that leaves none: a CO_IV's end may lie on the segment
+    it crosses), and where the first lies along it, as a fraction of the segment (``None`` when
+    none does)."""
+    span = before.span(segment)
+    on = [v for v in after.crossing_s(number)
+          if v[0] == span.component and span.start - 1e-6 <= v[1] <= span.end + 1e-6]
+    on = [v for v in on if v not in leave] or on
+    at = min(1.0, max(0.0, (on[0][1] - span.start) / span.length)) if on and span.length > 0 else None
+    return on, at
+
+
 def bight_place(r: Realized, move: Move) -> tuple[float | None, float | None]:
     """A strand laid across a segment (CO_II): where its first new crossing lies along the
     crossed segment (a fraction of it, before the move) and the moved rope between its two new
@@ -1697,10 +1712,7 @@ def bight_place(r: Realized, move: Move) -> tuple[float | None, float | None]:
     them; ``None`` for either where it cannot be measured."""
     before, after, m = r.before, r.after, r.manipulation
     new = [move.result.number(lab) for lab in move.crossings]
-    span = before.span(move.raw.segments[1])
-    visits = after.crossing_s(new[0])
-    on_x = [v for v in visits if v[0] == span.component and span.start - 1e-6 <= v[1] <= span.end + 1e-6]
-    at = min(1.0, max(0.0, (on_x[0][1] - span.start) / span.length)) if on_x and span.length > 0 else None
+    _, at = crossing_on(before, after, new[0], move.raw.segments[1])
     length = None
     if len(new) == 2:
         h = before.shape.spacing(m.component)
@@ -1964,7 +1976,7 @@ def _kept(moves: Sequence[Move], i: int, done: Sequence[Layout]) -> tuple[tuple[
     end = moves[i].raw.end
     if end is None:
         return ()
-    return tuple((j + 1, round(lay.span(lay.state.diagram.end_segment(*end)).length, 3))
+    return tuple((j + 1, round(lay.end_span(*end).length, 3))
                  for j, lay in enumerate(done[:i]) if moves[j].raw.end == end)
 
 
